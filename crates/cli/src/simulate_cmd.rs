@@ -55,6 +55,11 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("simulation", "tendon_stiffness") => s.tendon_stiffness = Some(num(v, &k, &file)?),
                 ("simulation", "activation_dynamics_smoothing") => s.activation_dynamics_smoothing = num(v, &k, &file)?,
                 ("simulation", "metabolic_smoothing") => s.metabolic_smoothing = num(v, &k, &file)?,
+                ("simulation", "metabolic_model") => {
+                    let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\" or \"opensim\""))?;
+                    s.metabolic_model = predgait_ocp::setup::MetabolicModel::parse(name)
+                        .ok_or_else(|| format!("{file}: {k}: unknown metabolic model \"{name}\" (expected \"predsim\" or \"opensim\")"))?
+                }
                 ("simulation", "guess_final_time") => s.guess_final_time = num(v, &k, &file)?,
                 ("simulation", "specific_tension") => s.specific_tension = num(v, &k, &file)?,
                 ("simulation", "tendon_stiffness_scale") => {
@@ -91,8 +96,8 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         out += &format!("tendon_stiffness = {k}\n");
     }
     out += &format!(
-        "activation_dynamics_smoothing = {}\nmetabolic_smoothing = {}\nspecific_tension = {}\nguess_final_time = {}\n",
-        s.activation_dynamics_smoothing, s.metabolic_smoothing, s.specific_tension, s.guess_final_time
+        "activation_dynamics_smoothing = {}\nmetabolic_smoothing = {}\nmetabolic_model = \"{}\"\nspecific_tension = {}\nguess_final_time = {}\n",
+        s.activation_dynamics_smoothing, s.metabolic_smoothing, s.metabolic_model.name(), s.specific_tension, s.guess_final_time
     );
     if !s.tendon_stiffness_scale.is_empty() {
         out += "tendon_stiffness_scale = { ";

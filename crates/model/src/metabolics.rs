@@ -24,10 +24,38 @@ pub struct MetabolicsSettings {
     pub include_negative_mechanical_work: bool,
     pub forbid_negative_total_power: bool,
     pub enforce_minimum_heat_rate_per_muscle: bool,
+    /// Smooth the 1 W/kg heat-rate floor on the mass-specific rate (W/kg), as
+    /// Falisse et al. (2019) / PredSim do, instead of on the rate in W
+    /// (OpenSim): the transition then has the same relative width for every
+    /// muscle.
+    pub heat_rate_floor_per_kg: bool,
     /// Basal rate B = coefficient · mass^exponent (W).
     pub basal_coefficient: f64,
     pub basal_exponent: f64,
     pub muscle_effort_scaling_factor: f64,
+}
+
+impl MetabolicsSettings {
+    /// The smooth Bhargava 2004 model as Falisse et al. (2019, J R Soc
+    /// Interface 16:20190402) use it in predictive simulation (PredSim):
+    /// force-dependent shortening-heat constant, no negative mechanical work,
+    /// total power ≥ 0 and heat rate ≥ 1 W/kg (floor smoothed in W/kg), all
+    /// conditionals tanh-smoothed with steepness `smoothing`. Pair with
+    /// [`linear_fiber_length_dependence`] (maintenance heat ∝ l̃ᴹ).
+    pub fn predsim(smoothing: f64) -> Self {
+        MetabolicsSettings {
+            use_smoothing: true,
+            velocity_smoothing: smoothing,
+            power_smoothing: smoothing,
+            heat_rate_smoothing: smoothing,
+            use_force_dependent_shortening_prop_constant: true,
+            include_negative_mechanical_work: false,
+            forbid_negative_total_power: true,
+            enforce_minimum_heat_rate_per_muscle: true,
+            heat_rate_floor_per_kg: true,
+            ..Default::default()
+        }
+    }
 }
 
 impl Default for MetabolicsSettings {
@@ -41,6 +69,7 @@ impl Default for MetabolicsSettings {
             include_negative_mechanical_work: true,
             forbid_negative_total_power: true,
             enforce_minimum_heat_rate_per_muscle: true,
+            heat_rate_floor_per_kg: false,
             basal_coefficient: 1.2,
             basal_exponent: 1.0,
             muscle_effort_scaling_factor: 1.0,
@@ -117,6 +146,12 @@ pub fn fiber_length_dependence() -> Function {
     Function::PiecewiseLinear { x: vec![0.0, 0.5, 1.0, 1.5, 10.0], y: vec![0.5, 0.5, 1.0, 0.0, 0.0] }
 }
 
+/// Maintenance heat proportional to the normalized fiber length (Falisse et
+/// al. 2019), smooth where OpenSim's curve has kinks.
+pub fn linear_fiber_length_dependence() -> Function {
+    Function::Linear { slope: 1.0, intercept: 0.0 }
+}
+
 /// `left` if cond ≤ 0 else `right`, smoothed by ½ + ½ tanh(s · cond).
 fn conditional<T: Scalar>(smooth: bool, cond: T, left: T, right: T, s: f64) -> T {
     if smooth {
@@ -176,7 +211,11 @@ pub fn muscle_rates<T: Scalar>(
     let mut heat = activation + maintenance + shortening;
     if set.enforce_minimum_heat_rate_per_muscle {
         let min = T::from(mass);
-        heat = if sm {
+        heat = if sm && set.heat_rate_floor_per_kg {
+            // On the rate per kg: h/m + (1 − h/m)·step(1 − h/m), times m.
+            let per_kg = heat / mass;
+            conditional(true, -per_kg + 1.0, per_kg, T::one(), set.heat_rate_smoothing) * mass
+        } else if sm {
             conditional(true, -heat + mass, heat, min, set.heat_rate_smoothing)
         } else if heat.re() < mass {
             min

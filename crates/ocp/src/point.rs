@@ -110,7 +110,8 @@ pub struct PointDynamics {
     pub is_root: Vec<bool>,
     /// Divisor of the dynamics residuals (N·m), so IPOPT sees O(1) numbers.
     pub dynamics_scale: f64,
-    length_dependence: Function,
+    /// Fiber-length dependence of maintenance heat.
+    pub length_dependence: Function,
 }
 
 impl PointDynamics {

@@ -5,10 +5,38 @@
 use crate::point::PointDynamics;
 use crate::transcription::{CostWeights, GaitNlp, PointBounds, TranscriptionSettings};
 use predgait_model::force_elements::ForceElements;
+use predgait_model::metabolics::{linear_fiber_length_dependence, MetabolicsSettings};
 use predgait_model::muscle_set::MuscleSet;
 use predgait_model::muscle_surrogate::{fit_model_surrogates, SurrogateOptions};
 use predgait_model::Model;
 use predgait_osim::MotionType;
+
+/// Which smooth form of Bhargava et al. (2004) the cost uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MetabolicModel {
+    /// Falisse et al. (2019), as PredSim: force-dependent shortening heat,
+    /// no negative work, maintenance heat ∝ l̃ᴹ, 1 W/kg floor smoothed per kg.
+    PredSim,
+    /// OpenSim 4.6's Bhargava2004SmoothedMuscleMetabolics defaults, with its
+    /// piecewise-linear length dependence rounded (smooth_fiber_length_dependence).
+    OpenSim,
+}
+
+impl MetabolicModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            MetabolicModel::PredSim => "predsim",
+            MetabolicModel::OpenSim => "opensim",
+        }
+    }
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "predsim" => Some(MetabolicModel::PredSim),
+            "opensim" => Some(MetabolicModel::OpenSim),
+            _ => None,
+        }
+    }
+}
 
 /// Settings of a predictive simulation.
 #[derive(Debug, Clone)]
@@ -36,6 +64,7 @@ pub struct SimulationSettings {
     pub tendon_stiffness: Option<f64>,
     pub activation_dynamics_smoothing: f64,
     pub metabolic_smoothing: f64,
+    pub metabolic_model: MetabolicModel,
     /// Specific tension (Pa) for the metabolic model's muscle masses
     /// (OpenSim default 0.25 MPa; PredSim's per-muscle table: 0.6–1.0 MPa).
     pub specific_tension: f64,
@@ -61,6 +90,7 @@ impl Default for SimulationSettings {
             tendon_stiffness: Some(35.0),
             activation_dynamics_smoothing: 10.0,
             metabolic_smoothing: 10.0,
+            metabolic_model: MetabolicModel::PredSim,
             specific_tension: 0.25e6,
             guess_final_time: 1.0,
             surrogate_tolerance: 1e-3,
@@ -158,9 +188,18 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         }
         muscles.activation[k].smoothing = s.activation_dynamics_smoothing;
     }
-    muscles.metabolics.velocity_smoothing = s.metabolic_smoothing;
-    muscles.metabolics.power_smoothing = s.metabolic_smoothing;
-    muscles.metabolics.heat_rate_smoothing = s.metabolic_smoothing;
+    let length_dependence = match s.metabolic_model {
+        MetabolicModel::PredSim => {
+            muscles.metabolics = MetabolicsSettings::predsim(s.metabolic_smoothing);
+            linear_fiber_length_dependence()
+        }
+        MetabolicModel::OpenSim => {
+            muscles.metabolics.velocity_smoothing = s.metabolic_smoothing;
+            muscles.metabolics.power_smoothing = s.metabolic_smoothing;
+            muscles.metabolics.heat_rate_smoothing = s.metabolic_smoothing;
+            crate::point::smooth_fiber_length_dependence()
+        }
+    };
     for p in muscles.metabolic.iter_mut() {
         p.specific_tension = s.specific_tension;
     }
@@ -169,7 +208,8 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     if s.predsim_limit_torques {
         forces.add_predsim_limit_torques(&model, 0.0);
     }
-    let dynamics = PointDynamics::new(model, muscles, surrogates, forces, s.joint_damping);
+    let mut dynamics = PointDynamics::new(model, muscles, surrogates, forces, s.joint_damping);
+    dynamics.length_dependence = length_dependence;
     let l = dynamics.layout;
     let model = &dynamics.model;
     let n_in = l.n_inputs();

@@ -68,6 +68,9 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 }
                 ("weights", "metabolic") => s.weights.metabolic = num(v, &k, &file)?,
                 ("weights", "metabolic_exponent") => s.weights.metabolic_exponent = num(v, &k, &file)? as i32,
+                ("weights", "metabolic_per_muscle") => {
+                    s.weights.metabolic_per_muscle = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?
+                }
                 ("weights", "activation") => s.weights.activation = num(v, &k, &file)?,
                 ("weights", "joint_acceleration") => s.weights.joint_acceleration = num(v, &k, &file)?,
                 ("weights", "passive_torque") => s.weights.passive_torque = num(v, &k, &file)?,
@@ -105,8 +108,8 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         out += " }\n";
     }
     out += &format!(
-        "\n[weights]\nmetabolic = {}\nmetabolic_exponent = {}\nactivation = {}\njoint_acceleration = {}\npassive_torque = {}\nactuator_excitation = {}\nslack = {}\n\n[ipopt]\ntol = {}\nmax_iter = {}\nmu_strategy = \"{}\"\n",
-        w.metabolic, w.metabolic_exponent, w.activation, w.joint_acceleration, w.passive_torque, w.actuator_excitation, w.slack, ip.tol, ip.max_iter, ip.mu_strategy
+        "\n[weights]\nmetabolic = {}\nmetabolic_exponent = {}\nmetabolic_per_muscle = {}\nactivation = {}\njoint_acceleration = {}\npassive_torque = {}\nactuator_excitation = {}\nslack = {}\n\n[ipopt]\ntol = {}\nmax_iter = {}\nmu_strategy = \"{}\"\n",
+        w.metabolic, w.metabolic_exponent, w.metabolic_per_muscle, w.activation, w.joint_acceleration, w.passive_torque, w.actuator_excitation, w.slack, ip.tol, ip.max_iter, ip.mu_strategy
     );
     out
 }

@@ -95,8 +95,8 @@ pub fn cost_terms(nlp: &GaitNlp, x: &[f64]) -> Map<String, Value> {
             .collect();
         nlp.dynamics.eval(&inp, &mut out, &mut ws);
         let b = nlp.radau.b[c % 3] * scale;
-        let edot: f64 = (0..l.nm).map(|m| out[l.out_edot(m)]).sum();
-        t[0] += b * w.s1 * w.metabolic * (edot / mass).powi(w.metabolic_exponent);
+        let mut de = vec![0.0; l.nm];
+        t[0] += b * w.metabolic_term(&out[l.out_edot(0)..l.out_edot(0) + l.nm], mass, &mut de);
         t[1] += b * w.activation * (0..l.nm).map(|m| inp[l.a(m)].powi(2)).sum::<f64>() / nm;
         t[2] += b * w.joint_acceleration * (0..l.nq).map(|i| (inp[l.qdd(i)] / nlp.acceleration_scale(i)).powi(2)).sum::<f64>() / nq;
         t[3] += b * w.s4 * w.passive_torque * (0..l.nq).map(|i| out[l.out_tp(i)].powi(2)).sum::<f64>() / nq;

@@ -30,9 +30,12 @@ pub const TENDON_FORCE_RATE_SCALE: f64 = 10.0;
 /// Weights of the cost terms (PredSim's names).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostWeights {
-    /// w₁ on (Ė / body mass)^exponent.
+    /// w₁ on the metabolic energy rate term (see [`CostWeights::metabolic_term`]).
     pub metabolic: f64,
     pub metabolic_exponent: i32,
+    /// PredSim's form Σₘ Ėₘ^exponent / (n_muscles · body mass) (true), or
+    /// (Σₘ Ėₘ / body mass)^exponent (false).
+    pub metabolic_per_muscle: bool,
     /// w₂ on Σ a² / n_muscles.
     pub activation: f64,
     /// w₃ on Σ q̈² / n_coordinates.
@@ -49,12 +52,36 @@ pub struct CostWeights {
     pub s4: f64,
 }
 
+impl CostWeights {
+    /// The metabolic integrand s₁ w₁ J_E(Ė) and its derivative with respect
+    /// to each muscle's rate Ėₘ (written into `d`). PredSim (Falisse et al.
+    /// 2019) uses J_E = Σₘ Ėₘ^p / (n_m M); the alternative is (Σₘ Ėₘ / M)^p.
+    pub fn metabolic_term(&self, edot: &[f64], body_mass: f64, d: &mut [f64]) -> f64 {
+        let p = self.metabolic_exponent;
+        let w = self.s1 * self.metabolic;
+        let pw = |v: f64, e: i32| if e == 0 { 1.0 } else { v.powi(e) };
+        if self.metabolic_per_muscle {
+            let k = w / (edot.len().max(1) as f64 * body_mass);
+            for (dm, &e) in d.iter_mut().zip(edot) {
+                *dm = k * p as f64 * pw(e, p - 1);
+            }
+            k * edot.iter().map(|&e| pw(e, p)).sum::<f64>()
+        } else {
+            let total: f64 = edot.iter().sum::<f64>() / body_mass;
+            let de = if p == 0 { 0.0 } else { w * p as f64 * pw(total, p - 1) / body_mass };
+            d.iter_mut().for_each(|v| *v = de);
+            w * pw(total, p)
+        }
+    }
+}
+
 impl Default for CostWeights {
     /// PredSim's default weights (as in the BCN_CP1 run).
     fn default() -> Self {
         CostWeights {
             metabolic: 500.0,
             metabolic_exponent: 2,
+            metabolic_per_muscle: true,
             activation: 2000.0,
             joint_acceleration: 50000.0,
             passive_torque: 1000.0,
@@ -464,10 +491,9 @@ impl GaitNlp {
         let out = &self.point_out[c];
         let mass = self.dynamics.model.mass();
         let (nq, nm, na) = (l.nq as f64, l.nm as f64, l.na.max(1) as f64);
-        let edot: f64 = (0..l.nm).map(|m| out[l.out_edot(m)]).sum();
-        let p = w.metabolic_exponent;
-        let e_term = w.s1 * w.metabolic * (edot / mass).powi(p);
-        let mut v = e_term;
+        let edot = &out[l.out_edot(0)..l.out_edot(0) + l.nm];
+        let mut de = vec![0.0; l.nm];
+        let mut v = w.metabolic_term(edot, mass, &mut de);
         let input = |j: usize| x[self.input_var(c, j)];
         let mut dl = vec![0.0; l.n_inputs()];
         // Direct terms.
@@ -496,11 +522,10 @@ impl GaitNlp {
         }
         if let Some(g) = grad {
             // Chain rule through the point outputs (metabolic rates, limit torques).
-            let de = if p == 0 { 0.0 } else { w.s1 * w.metabolic * p as f64 * (edot / mass).powi(p - 1) / mass };
             for (k, &(r, j)) in self.sparsity.nonzeros.iter().enumerate() {
                 let jv = self.point_jac[c][k];
                 if r >= l.out_edot(0) && r < l.out_edot(0) + l.nm {
-                    dl[j] += de * jv;
+                    dl[j] += de[r - l.out_edot(0)] * jv;
                 } else if r >= l.out_tp(0) && r < l.out_tp(0) + l.nq {
                     let tp = out[r];
                     dl[j] += 2.0 * w.s4 * w.passive_torque * tp / nq * jv;

@@ -6,13 +6,15 @@ pub struct Args {
     pub positional: Vec<String>,
     pub flags: Vec<String>,
     pub options: HashMap<String, String>,
+    /// Every value of each option, in order (options may repeat).
+    pub all_options: HashMap<String, Vec<String>>,
 }
 
 impl Args {
     /// Parse `argv`; `with_value` lists the options that take a value,
     /// `flags` the boolean ones. Anything else starting with `--` is an error.
     pub fn parse(argv: &[String], with_value: &[&str], flags: &[&str]) -> Result<Args, String> {
-        let mut a = Args { positional: Vec::new(), flags: Vec::new(), options: HashMap::new() };
+        let mut a = Args { positional: Vec::new(), flags: Vec::new(), options: HashMap::new(), all_options: HashMap::new() };
         let mut i = 0;
         while i < argv.len() {
             let s = &argv[i];
@@ -29,6 +31,7 @@ impl Args {
                             argv.get(i).cloned().ok_or_else(|| format!("option --{name} needs a value"))?
                         }
                     };
+                    a.all_options.entry(name.to_string()).or_default().push(v.clone());
                     a.options.insert(name.to_string(), v);
                 } else if flags.contains(&name) {
                     a.flags.push(name.to_string());
@@ -49,5 +52,10 @@ impl Args {
 
     pub fn option(&self, name: &str) -> Option<&str> {
         self.options.get(name).map(String::as_str)
+    }
+
+    /// All values of a repeatable option (empty if absent).
+    pub fn values(&self, name: &str) -> &[String] {
+        self.all_options.get(name).map(Vec::as_slice).unwrap_or(&[])
     }
 }

@@ -3,6 +3,7 @@
 
 mod args;
 mod model_cmd;
+mod plot;
 mod simulate_cmd;
 mod stats_cmd;
 
@@ -17,7 +18,10 @@ USAGE:
   predgait model surrogates [MODEL.osim] [--tolerance M] [--samples N]
                             [--range NAME=LO:HI,...] [--json]
   predgait simulate [--model MODEL.osim] [--config SIM.toml] [--speed M_PER_S]
-                    [--guess quasi-random|FILE.mot] [--mesh N] [--max-iter K] --out DIR
+                    [--guess quasi-random|FILE.mot]... [--mesh N] [--max-iter K]
+                    [--jobs J] --out DIR
+      several --guess (or a comma-separated list): each solved in DIR/guess-K/,
+      the lowest-cost converged solution copied to DIR
   predgait stats spm-paired --a A.csv --b B.csv [--alpha 0.05] [--one-tailed] [--json]
   predgait stats shapley --values V.json [--json]
   predgait --help | --version

@@ -41,6 +41,13 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
         for (key, v) in t {
             let k = format!("{section}.{key}");
             match (section.as_str(), key.as_str()) {
+                ("simulation", "gait_cycle") => {
+                    s.half_cycle = match v.as_str() {
+                        Some("full") => false,
+                        Some("half") => true,
+                        _ => return Err(format!("{file}: {k}: expected \"full\" or \"half\", found {v}")),
+                    }
+                }
                 ("simulation", "mesh_intervals") => s.mesh_intervals = num(v, &k, &file)? as usize,
                 ("simulation", "speed") => s.speed = num(v, &k, &file)?,
                 ("simulation", "final_time_bounds") => s.final_time_bounds = pair(v, &k, &file)?,
@@ -91,8 +98,8 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
 fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess: &str) -> String {
     let w = &s.weights;
     let mut out = format!(
-        "# predgait simulate settings (repeat with --config this file)\n# model = \"{}\"\n# guess = \"{}\"\n\n[simulation]\nmesh_intervals = {}\nspeed = {}\nfinal_time_bounds = [{}, {}]\nactivation_bounds = [{}, {}]\nvelocity_bound_factor = {}\nacceleration_bound_factor = {}\npelvis_height_factors = [{}, {}]\njoint_damping = {}\npredsim_limit_torques = {}\n",
-        model.display(), guess, s.mesh_intervals, s.speed, s.final_time_bounds[0], s.final_time_bounds[1], s.activation_bounds[0], s.activation_bounds[1],
+        "# predgait simulate settings (repeat with --config this file)\n# model = \"{}\"\n# guess = \"{}\"\n\n[simulation]\ngait_cycle = \"{}\"\nmesh_intervals = {}\nspeed = {}\nfinal_time_bounds = [{}, {}]\nactivation_bounds = [{}, {}]\nvelocity_bound_factor = {}\nacceleration_bound_factor = {}\npelvis_height_factors = [{}, {}]\njoint_damping = {}\npredsim_limit_torques = {}\n",
+        model.display(), guess, if s.half_cycle { "half" } else { "full" }, s.mesh_intervals, s.speed, s.final_time_bounds[0], s.final_time_bounds[1], s.activation_bounds[0], s.activation_bounds[1],
         s.velocity_bound_factor, s.acceleration_bound_factor, s.pelvis_height_factors[0], s.pelvis_height_factors[1], s.joint_damping, s.predsim_limit_torques
     );
     if let Some(k) = s.tendon_stiffness {
@@ -115,7 +122,7 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
 }
 
 pub fn run(argv: &[String]) -> Result<(), String> {
-    let args = Args::parse(argv, &["model", "config", "speed", "guess", "mesh", "out", "max-iter"], &["quiet"])?;
+    let args = Args::parse(argv, &["model", "config", "speed", "guess", "mesh", "out", "max-iter", "jobs"], &["quiet"])?;
     let model_path = match args.option("model") {
         Some(p) => PathBuf::from(p),
         None => crate::model_cmd::default_model_path()?,
@@ -141,46 +148,168 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         ip.max_iter =
             v.parse::<i32>().ok().filter(|n| *n >= 0).ok_or_else(|| format!("--max-iter: expected a non-negative integer, found '{v}'"))?;
     }
-    let guess_arg = args.option("guess").unwrap_or("quasi-random").to_string();
-    let guess = if guess_arg == "quasi-random" {
-        Guess::QuasiRandom
-    } else {
-        Guess::Motion(predgait_osim::read_storage(Path::new(&guess_arg)).map_err(|e| e.to_string())?, guess_arg.clone())
+    // Several initial guesses: --guess repeated or comma-separated.
+    let mut guesses: Vec<String> = args.values("guess").iter().flat_map(|g| g.split(',')).map(|g| g.trim().to_string()).collect();
+    if guesses.is_empty() {
+        guesses.push("quasi-random".into());
+    }
+    if let Some(g) = guesses.iter().find(|g| g.is_empty()) {
+        return Err(format!("--guess: empty entry in '{g}'"));
+    }
+    let jobs = match args.option("jobs") {
+        Some(v) => v.parse::<usize>().ok().filter(|n| *n >= 1).ok_or_else(|| format!("--jobs: expected an integer ≥ 1, found '{v}'"))?,
+        None => guesses.len().min(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
     };
-    let model = predgait_model::load_model(&model_path)?;
-    let mass = model.mass();
+    // Read every guess file before any solve starts (errors early).
+    let guess_data: Vec<Guess> = guesses
+        .iter()
+        .map(|g| {
+            if g == "quasi-random" {
+                Ok(Guess::QuasiRandom)
+            } else {
+                Ok(Guess::Motion(predgait_osim::read_storage(Path::new(g)).map_err(|e| e.to_string())?, g.clone()))
+            }
+        })
+        .collect::<Result<_, String>>()?;
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-    std::fs::write(out.join("settings.toml"), settings_toml(&s, &ip, &model_path, &guess_arg)).map_err(|e| e.to_string())?;
-    let t0 = Instant::now();
-    let mut nlp = build_with_guess(model, &s, &guess)?;
+    let interrupt = predgait_ipopt::interrupt_flag();
+    let flag = interrupt.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let quiet = args.flag("quiet");
+    if guesses.len() == 1 {
+        let summary = solve_guess(&model_path, &s, &ip, &guesses[0], &guess_data[0], &out, "", quiet)?;
+        print_outcome(&model_path, &summary, &out);
+        return Ok(());
+    }
+    // Each guess in its own folder; solves run `jobs` at a time.
+    let dirs: Vec<PathBuf> = (0..guesses.len()).map(|i| out.join(format!("guess-{}", i + 1))).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<serde_json::Value, String>>>> =
+        (0..guesses.len()).map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                if i >= guesses.len() {
+                    break;
+                }
+                let label = format!("[guess {}] ", i + 1);
+                let r = std::fs::create_dir_all(&dirs[i])
+                    .map_err(|e| format!("{}: {e}", dirs[i].display()))
+                    .and_then(|_| solve_guess(&model_path, &s, &ip, &guesses[i], &guess_data[i], &dirs[i], &label, quiet));
+                *results[i].lock().unwrap() = Some(r);
+            });
+        }
+    });
+    let mut summaries = Vec::new();
+    for (i, r) in results.into_iter().enumerate() {
+        match r.into_inner().unwrap() {
+            Some(Ok(v)) => summaries.push(v),
+            Some(Err(e)) => return Err(format!("guess {} ({}): {e}", i + 1, guesses[i])),
+            None => return Err(format!("guess {} ({}): not solved", i + 1, guesses[i])),
+        }
+    }
+    let best = select_solution(&summaries);
+    // The selected solve's files become the folder's results.
+    for f in ["kinematics.mot", "grf.mot", "muscles.sto", "settings.toml", "kinematics.svg"] {
+        let src = dirs[best].join(f);
+        if src.exists() {
+            std::fs::copy(&src, out.join(f)).map_err(|e| format!("{}: {e}", out.join(f).display()))?;
+        }
+    }
+    let mut summary = summaries[best].clone();
+    summary["selected_guess"] = json!(guesses[best]);
+    summary["guesses"] = summaries
+        .iter()
+        .zip(&guesses)
+        .zip(&dirs)
+        .map(|((v, g), d)| {
+            json!({"guess": g, "folder": d.display().to_string(), "converged": v["converged"], "status": v["status"], "objective": v["objective"], "iterations": v["iterations"]})
+        })
+        .collect();
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?)
+        .map_err(|e| e.to_string())?;
+    println!("selected guess {} ({}) of {}", best + 1, guesses[best], guesses.len());
+    print_outcome(&model_path, &summary, &out);
+    Ok(())
+}
+
+/// The seed's rule: the converged solution with the lowest cost; if none
+/// converged, the lowest cost among all.
+fn select_solution(summaries: &[serde_json::Value]) -> usize {
+    let cost = |v: &serde_json::Value| v["objective"].as_f64().unwrap_or(f64::INFINITY);
+    let converged = |v: &serde_json::Value| v["converged"].as_bool().unwrap_or(false);
+    let any_converged = summaries.iter().any(converged);
+    (0..summaries.len())
+        .filter(|&i| !any_converged || converged(&summaries[i]))
+        .min_by(|&a, &b| cost(&summaries[a]).total_cmp(&cost(&summaries[b])))
+        .unwrap_or(0)
+}
+
+fn print_outcome(model_path: &Path, summary: &serde_json::Value, out: &Path) {
+    println!(
+        "{}: {} after {} iterations, objective {:.4}, {:.1} s; results in {}",
+        model_path.display(),
+        summary["status"].as_str().unwrap_or("?"),
+        summary["iterations"],
+        summary["objective"].as_f64().unwrap_or(f64::NAN),
+        summary["solve_seconds"].as_f64().unwrap_or(f64::NAN),
+        out.display()
+    );
+}
+
+/// Solve from one initial guess and write every output file into `out`.
+fn solve_guess(
+    model_path: &Path,
+    s: &SimulationSettings,
+    ip: &IpoptSettings,
+    guess_arg: &str,
+    guess: &Guess,
+    out: &Path,
+    label: &str,
+    quiet: bool,
+) -> Result<serde_json::Value, String> {
+    let model = predgait_model::load_model(model_path)?;
+    let mass = model.mass();
+    std::fs::write(out.join("settings.toml"), settings_toml(s, ip, model_path, guess_arg)).map_err(|e| e.to_string())?;
+    let t0 = Instant::now();
+    let mut nlp = build_with_guess(model, s, guess)?;
     if !quiet {
         eprintln!(
-            "{} variables, {} constraints ({} mesh intervals, Radau 3); setup {:.1} s",
+            "{label}{} variables, {} constraints ({} mesh intervals, Radau 3); setup {:.1} s",
             nlp.n_variables(),
             nlp.n_constraints(),
             s.mesh_intervals,
             t0.elapsed().as_secs_f64()
         );
-        eprintln!(" iter      objective     inf_pr     inf_du   time");
+        eprintln!("{label} iter      objective     inf_pr     inf_du   time");
     }
-    let interrupt = predgait_ipopt::interrupt_flag();
-    let flag = interrupt.clone();
-    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let opts =
         predgait_ipopt::SolverOptions { tol: ip.tol, max_iter: ip.max_iter, mu_strategy: ip.mu_strategy.clone(), ..Default::default() };
     let start = nlp.guess.clone();
     let r = predgait_ocp::solve::solve(&mut nlp, start, &opts, |it| {
         if !quiet && (it.iter % 10 == 0) {
-            eprintln!("{:5} {:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed);
+            eprintln!("{label}{:5} {:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed);
         }
         true
     })?;
     // Interrupted: keep the best iterate seen.
     let x = if r.status.is_success() { r.x.clone() } else { r.best_x.clone().or(r.last_iterate.clone()).unwrap_or(r.x.clone()) };
     let tr = trajectories(&nlp, &x);
-    write_trajectories(&nlp, &tr, &out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let tf = x[nlp.final_time()];
+    write_trajectories(&nlp, &tr, out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let model = &nlp.dynamics.model;
+    let curves: Vec<(String, Vec<f64>)> = model
+        .coordinates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.motion_type == predgait_osim::MotionType::Rotational && !c.locked)
+        .map(|(i, c)| (c.name.clone(), tr.q.iter().map(|q| q[i].to_degrees()).collect()))
+        .collect();
+    let title = format!("{}: predicted joint angles at {} m/s", model_path.display(), s.speed);
+    std::fs::write(out.join("kinematics.svg"), crate::plot::joint_angles_svg(&title, &curves))
+        .map_err(|e| format!("{}: {e}", out.join("kinematics.svg").display()))?;
+    // One full gait cycle (a half-cycle solution is mirrored in `tr`).
+    let tf = tr.time[tr.time.len() - 1];
     let distance = s.speed * tf;
     let stance = stance_percent(&tr, 20.0);
     let summary = json!({
@@ -198,17 +327,9 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         "evaluation_seconds": r.eval_seconds,
         "n_variables": nlp.n_variables(),
         "n_constraints": nlp.n_constraints(),
+        "guess": guess_arg,
     });
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?)
         .map_err(|e| e.to_string())?;
-    println!(
-        "{}: {} after {} iterations, objective {:.4}, {:.1} s; results in {}",
-        model_path.display(),
-        r.status,
-        r.iterations,
-        summary["objective"],
-        r.seconds,
-        out.display()
-    );
-    Ok(())
+    Ok(summary)
 }

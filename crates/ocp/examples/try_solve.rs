@@ -13,6 +13,8 @@ fn main() {
         speed,
         tendon_stiffness_scale: vec![("soleus".into(), 0.5), ("gastroc".into(), 0.5)],
         specific_tension: 0.75e6,
+        half_cycle: std::env::var("HALF").is_ok(),
+        guess_final_time: std::env::var("GUESS_TF").map(|v| v.parse().unwrap()).unwrap_or(1.0),
         ..Default::default()
     };
     let t0 = std::time::Instant::now();
@@ -30,6 +32,7 @@ fn main() {
         nlp.sparsity.n_colors
     );
     let start = nlp.guess.clone();
+    let start_copy = start.clone();
     println!("cost terms at the start: {:?}", predgait_ocp::results::cost_terms(&nlp, &start));
     let mut opts = predgait_ipopt::SolverOptions { max_iter: a.get(5).map(|v| v.parse().unwrap()).unwrap_or(1000), ..Default::default() };
     // Extra IPOPT options for experiments: IPOPT_EXTRA="name=value,name=value".
@@ -53,6 +56,49 @@ fn main() {
         true
     })
     .unwrap();
+    // The most violated constraints at the returned point.
+    let mut g = vec![0.0; nlp.n_constraints()];
+    nlp.constraints(&r.x, &mut g);
+    let (glo, ghi) = nlp.constraint_bounds();
+    let sg = nlp.constraint_scales();
+    let mut viol: Vec<(f64, usize)> = (0..g.len()).map(|i| (((glo[i] - g[i]).max(g[i] - ghi[i]).max(0.0)) / sg[i], i)).collect();
+    viol.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (v, i) in viol.iter().take(8).filter(|(v, _)| *v > 1e-6) {
+        println!("  violation {v:.3e}: {}", nlp.describe_row(*i));
+    }
+    // Where the dual infeasibility sits (IPOPT's scaled problem):
+    // grad f + J^T lambda - z_L + z_U per variable.
+    {
+        let y: Vec<f64> = r.x.iter().zip(&nlp.scale).map(|(x, s)| x / s).collect();
+        let mut p = predgait_ocp::solve::ScaledNlp::new(&mut nlp, start_copy.clone());
+        use predgait_ipopt::Nlp;
+        let mut grad = vec![0.0; y.len()];
+        p.gradient(&y, &mut grad);
+        let st = p.jacobian_structure();
+        let mut vals = vec![0.0; st.len()];
+        p.jacobian_values(&y, &mut vals);
+        let mut res = grad.clone();
+        for (k, &(row, col)) in st.iter().enumerate() {
+            res[col] += vals[k] * r.lambda[row];
+        }
+        for i in 0..res.len() {
+            res[i] += -r.z_lower[i] + r.z_upper[i];
+        }
+        let mut idx: Vec<usize> = (0..res.len()).collect();
+        idx.sort_by(|a, b| res[*b].abs().total_cmp(&res[*a].abs()));
+        let lmax = r.lambda.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        println!("dual residual (scaled): max |lambda| {lmax:.3e}");
+        for &i in idx.iter().take(12) {
+            println!(
+                "  {:.3e} at {} (grad {:.3e}, zL {:.2e}, zU {:.2e})",
+                res[i],
+                nlp.describe_variable(i),
+                grad[i],
+                r.z_lower[i],
+                r.z_upper[i]
+            );
+        }
+    }
     println!(
         "{} after {} iterations, objective {:.6}, {:.1} s ({:.1} s evaluating), tf {:.4}",
         r.status,

@@ -75,7 +75,48 @@ pub fn trajectories(nlp: &GaitNlp, x: &[f64]) -> Trajectories {
         }
         tr.grf.push(g);
     }
+    if nlp.settings.periodicity.half_cycle {
+        mirror_second_half(nlp, &mut tr);
+    }
     tr
+}
+
+/// Complete a half-cycle solution to one full gait cycle: the second half is
+/// the first mirrored (left and right swapped, out-of-plane coordinates and
+/// lateral forces negated), shifted by the half cycle's duration and distance.
+fn mirror_second_half(nlp: &GaitNlp, tr: &mut Trajectories) {
+    let l = nlp.layout;
+    let map = &nlp.settings.periodicity.map;
+    let fx = nlp.settings.forward_coordinate;
+    let n = tr.time.len() - 1;
+    let (half_time, half_distance) = (tr.time[n], tr.q[n][fx] - tr.q[0][fx]);
+    let muscle_source: Vec<usize> = (0..l.nm).map(|m| map[l.a(m)].0 - l.a(0)).collect();
+    let mirror = |v: &[f64], source: &[usize]| -> Vec<f64> { source.iter().map(|&j| v[j]).collect() };
+    for k in 1..=n {
+        tr.time.push(half_time + tr.time[k]);
+        let q: Vec<f64> = (0..l.nq)
+            .map(|i| {
+                let (src, sign) = map[l.q(i)];
+                if i == fx {
+                    tr.q[k][fx] + half_distance
+                } else {
+                    sign * tr.q[k][src - l.q(0)]
+                }
+            })
+            .collect();
+        tr.q.push(q);
+        let (a, e, f) = (
+            mirror(&tr.activation[k], &muscle_source),
+            mirror(&tr.excitation[k], &muscle_source),
+            mirror(&tr.tendon_force[k], &muscle_source),
+        );
+        tr.activation.push(a);
+        tr.excitation.push(e);
+        tr.tendon_force.push(f);
+        let g = tr.grf[k];
+        tr.grf.push([[g[1][0], g[1][1], -g[1][2]], [g[0][0], g[0][1], -g[0][2]]]);
+        tr.metabolic_rate.push(tr.metabolic_rate[k]);
+    }
 }
 
 /// Cost terms by name (their contributions to the objective).

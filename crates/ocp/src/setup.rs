@@ -3,7 +3,7 @@
 //! initial guess.
 
 use crate::point::PointDynamics;
-use crate::transcription::{CostWeights, GaitNlp, PointBounds, TranscriptionSettings};
+use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
 use predgait_model::force_elements::ForceElements;
 use predgait_model::metabolics::{linear_fiber_length_dependence, MetabolicsSettings};
 use predgait_model::muscle_set::MuscleSet;
@@ -44,6 +44,9 @@ pub struct SimulationSettings {
     /// Imposed average forward speed of the pelvis (m/s).
     pub speed: f64,
     pub mesh_intervals: usize,
+    /// Solve half a gait cycle with left/right symmetry instead of a full
+    /// cycle (PredSim's `HalfGaitCycle`); outputs are still one full cycle.
+    pub half_cycle: bool,
     pub weights: CostWeights,
     pub final_time_bounds: [f64; 2],
     pub activation_bounds: [f64; 2],
@@ -78,6 +81,7 @@ impl Default for SimulationSettings {
         SimulationSettings {
             speed: 1.33,
             mesh_intervals: 100,
+            half_cycle: false,
             weights: CostWeights::default(),
             final_time_bounds: [0.1, 2.0],
             activation_bounds: [0.05, 1.0],
@@ -246,11 +250,69 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         (lo[l.aa(k)], hi[l.aa(k)]) = (-1.0, 1.0);
         (lo[l.ea(k)], hi[l.ea(k)]) = (-1.0, 1.0);
     }
-    let settings =
-        TranscriptionSettings { mesh_intervals: s.mesh_intervals, speed: s.speed, weights: s.weights.clone(), forward_coordinate: fx };
+    let periodicity = if s.half_cycle { half_cycle_periodicity(&dynamics)? } else { Periodicity::full_cycle(l.n_states()) };
+    let settings = TranscriptionSettings {
+        mesh_intervals: s.mesh_intervals,
+        speed: s.speed,
+        weights: s.weights.clone(),
+        forward_coordinate: fx,
+        periodicity,
+    };
     let mut nlp = GaitNlp::new(dynamics, settings, PointBounds { lo, hi }, s.final_time_bounds, Vec::new());
     nlp.pelvis_height = pelvis_height;
     Ok(nlp)
+}
+
+/// The other side's name of a sided OpenSim name (`_r` and `_l` suffixes).
+pub fn mirror_name(name: &str) -> Option<String> {
+    if let Some(base) = name.strip_suffix("_r") {
+        Some(format!("{base}_l"))
+    } else {
+        name.strip_suffix("_l").map(|base| format!("{base}_r"))
+    }
+}
+
+/// Unsided coordinates that change sign in the mirror image: out-of-plane
+/// pelvis and trunk rotations and the lateral translation (pelvis_list,
+/// pelvis_rotation, pelvis_tz, lumbar_bending, lumbar_rotation).
+fn flips_sign_in_mirror(name: &str) -> bool {
+    ["list", "rotation", "bending"].iter().any(|k| name.contains(k)) || name.ends_with("_tz")
+}
+
+/// Left/right symmetry of the states for a half gait cycle: every sided
+/// coordinate, muscle and actuator maps to its counterpart (an error names
+/// any without one).
+pub fn half_cycle_periodicity(d: &PointDynamics) -> Result<Periodicity, String> {
+    let l = d.layout;
+    let coords: Vec<&str> = d.model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let muscles: Vec<&str> = d.model.muscles.iter().map(|m| m.name.as_str()).collect();
+    let actuators: Vec<&str> = d.activation_actuators.iter().map(|&k| d.forces.actuators[k].name.as_str()).collect();
+    let partner = |names: &[&str], i: usize, what: &str| -> Result<(usize, f64), String> {
+        match mirror_name(names[i]) {
+            Some(other) => names
+                .iter()
+                .position(|n| *n == other)
+                .map(|j| (j, 1.0))
+                .ok_or_else(|| format!("half gait cycle: {what} '{}' has no counterpart '{other}'", names[i])),
+            None => Ok((i, if what == "coordinate" && flips_sign_in_mirror(names[i]) { -1.0 } else { 1.0 })),
+        }
+    };
+    let mut map = vec![(0, 1.0); l.n_states()];
+    for i in 0..l.nq {
+        let (j, sign) = partner(&coords, i, "coordinate")?;
+        map[l.q(i)] = (l.q(j), sign);
+        map[l.qd(i)] = (l.qd(j), sign);
+    }
+    for m in 0..l.nm {
+        let (j, _) = partner(&muscles, m, "muscle")?;
+        map[l.a(m)] = (l.a(j), 1.0);
+        map[l.ft(m)] = (l.ft(j), 1.0);
+    }
+    for k in 0..l.na {
+        let (j, _) = partner(&actuators, k, "actuator")?;
+        map[l.aa(k)] = (l.aa(j), 1.0);
+    }
+    Ok(Periodicity { half_cycle: true, map })
 }
 
 /// PredSim's quasi-random guess: pelvis moving forward at the target speed,
@@ -313,7 +375,11 @@ pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osi
     if !missing.is_empty() {
         return Err(format!("{file}: missing coordinate column(s): {}", missing.join(", ")));
     }
-    let (t0, t1) = (time[0], time[time.len() - 1]);
+    // A half-cycle problem takes the first half of the motion's cycle.
+    let (t0, mut t1) = (time[0], time[time.len() - 1]);
+    if s.half_cycle {
+        t1 = 0.5 * (t0 + t1);
+    }
     let tf = t1 - t0;
     let mut x = quasi_random_guess(nlp, &SimulationSettings { guess_final_time: tf, ..s.clone() });
     let fx = nlp.settings.forward_coordinate;

@@ -101,6 +101,26 @@ pub struct TranscriptionSettings {
     pub weights: CostWeights,
     /// Index of the forward pelvis translation (excluded from periodicity).
     pub forward_coordinate: usize,
+    /// End state in terms of the start state (full cycle: identity; half
+    /// cycle: left/right mirrored).
+    pub periodicity: Periodicity,
+}
+
+/// Periodicity of the states: x_end[i] = sign_i · x_start[source_i]. For a
+/// full gait cycle the identity; for a half cycle with left/right symmetry
+/// (PredSim's `HalfGaitCycle`) `_r` and `_l` states swap and the
+/// out-of-plane pelvis/trunk coordinates change sign.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Periodicity {
+    pub half_cycle: bool,
+    /// Per state component: (source component, sign).
+    pub map: Vec<(usize, f64)>,
+}
+
+impl Periodicity {
+    pub fn full_cycle(n_states: usize) -> Self {
+        Periodicity { half_cycle: false, map: (0..n_states).map(|i| (i, 1.0)).collect() }
+    }
 }
 
 /// Lower/upper bounds of one point's states and controls.
@@ -371,7 +391,7 @@ impl GaitNlp {
             rows.push(row);
             cols.push(self.state(self.n_state_points() - 1, i));
             rows.push(row);
-            cols.push(self.state(0, i));
+            cols.push(self.state(0, self.settings.periodicity.map[i].0));
             row += 1;
         }
         let fx = l.q(self.settings.forward_coordinate);
@@ -436,6 +456,71 @@ impl GaitNlp {
             row += 1;
         }
         s
+    }
+
+    /// What constraint row `r` is, for diagnostics (e.g. "collocation point
+    /// 12: Hill equilibrium of soleus_r").
+    pub fn describe_row(&self, r: usize) -> String {
+        let l = self.layout;
+        let model = &self.dynamics.model;
+        let per = l.n_constraints() + l.n_states();
+        if r >= self.row_periodic() {
+            let k = r - self.row_periodic();
+            return if k + 1 == l.n_states() { "average speed".into() } else { format!("periodicity row {k}") };
+        }
+        let (c, k) = (r / per, r % per);
+        let what = if k < l.nq {
+            format!("skeletal dynamics of {}", model.coordinates[k].name)
+        } else if k < l.nq + l.nm {
+            format!("Hill equilibrium of {}", model.muscles[k - l.nq].name)
+        } else if k < l.nq + 2 * l.nm {
+            format!("activation-rate lower bound of {}", model.muscles[k - l.nq - l.nm].name)
+        } else if k < l.n_constraints() {
+            format!("activation-rate upper bound of {}", model.muscles[k - l.nq - 2 * l.nm].name)
+        } else {
+            format!("collocation defect of state {}", k - l.n_constraints())
+        };
+        format!("collocation point {c}: {what}")
+    }
+
+    /// What variable `v` is, for diagnostics.
+    pub fn describe_variable(&self, v: usize) -> String {
+        let l = self.layout;
+        let model = &self.dynamics.model;
+        if v == self.final_time() {
+            return "final time".into();
+        }
+        let name = |i: usize| -> String {
+            if i < l.nq {
+                format!("q {}", model.coordinates[i].name)
+            } else if i < 2 * l.nq {
+                format!("qdot {}", model.coordinates[i - l.nq].name)
+            } else if i < 2 * l.nq + l.nm {
+                format!("a {}", model.muscles[i - 2 * l.nq].name)
+            } else if i < 2 * l.nq + 2 * l.nm {
+                format!("FT {}", model.muscles[i - 2 * l.nq - l.nm].name)
+            } else if i < l.n_states() {
+                format!("actuator activation {}", i - 2 * l.nq - 2 * l.nm)
+            } else {
+                let j = i - l.n_states();
+                if j < l.nq {
+                    format!("qddot {}", model.coordinates[j].name)
+                } else if j < l.nq + l.nm {
+                    format!("da/dt {}", model.muscles[j - l.nq].name)
+                } else if j < l.nq + 2 * l.nm {
+                    format!("dFT/dt {}", model.muscles[j - l.nq - l.nm].name)
+                } else {
+                    format!("actuator excitation {}", j - l.nq - 2 * l.nm)
+                }
+            }
+        };
+        let base = self.n_state_points() * l.n_states();
+        if v < base {
+            format!("state point {}: {}", v / l.n_states(), name(v % l.n_states()))
+        } else {
+            let c = (v - base) / l.n_controls();
+            format!("collocation point {c}: {}", name(l.n_states() + (v - base) % l.n_controls()))
+        }
     }
 
     /// Jacobian sparsity (row, col) pairs.
@@ -593,7 +678,8 @@ impl GaitNlp {
             if i == l.q(self.settings.forward_coordinate) {
                 continue;
             }
-            g[row] = x[self.state(last, i)] - x[self.state(0, i)];
+            let (src, sign) = self.settings.periodicity.map[i];
+            g[row] = x[self.state(last, i)] - sign * x[self.state(0, src)];
             row += 1;
         }
         let fx = l.q(self.settings.forward_coordinate);
@@ -633,9 +719,12 @@ impl GaitNlp {
                 k_out += 1;
             }
         }
-        for _ in 0..ns - 1 {
+        for i in 0..ns {
+            if i == l.q(self.settings.forward_coordinate) {
+                continue;
+            }
             vals[k_out] = 1.0;
-            vals[k_out + 1] = -1.0;
+            vals[k_out + 1] = -self.settings.periodicity.map[i].1;
             k_out += 2;
         }
         vals[k_out] = 1.0;

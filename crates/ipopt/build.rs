@@ -1,9 +1,16 @@
-//! Links the system IPOPT (Debian: `coinor-libipopt-dev`, 3.11.9) via pkg-config.
+//! Links the system IPOPT (Debian: `coinor-libipopt-dev`, 3.11.9) via pkg-config,
+//! or, with the `ipopt-src` feature, IPOPT 3.14 built from source by that crate.
 
 const HINT: &str = "install coinor-libipopt-dev: apt-get install -y coinor-libipopt-dev libopenblas-dev pkg-config";
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
+    if std::env::var_os("CARGO_FEATURE_IPOPT_SRC").is_some() {
+        // IPOPT 3.14 compiled by the ipopt-src dependency (linked statically).
+        println!("cargo:version=3.14.16");
+        println!("cargo:rustc-env=PREDGAIT_IPOPT_VERSION=3.14.16");
+        return;
+    }
     println!("cargo:rerun-if-env-changed=PKG_CONFIG_PATH");
     match pkg_config::Config::new().atleast_version("3.11").probe("ipopt") {
         Ok(lib) => {

@@ -3,7 +3,7 @@
 
 use crate::args::Args;
 use predgait_ocp::results::{cost_of_transport, cost_terms, stance_percent, trajectories, write_trajectories};
-use predgait_ocp::setup::{build_with_guess, Guess, SimulationSettings};
+use predgait_ocp::setup::{build_with_guess, DistanceSpec, Guess, SimulationSettings};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -37,6 +37,10 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
     let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
     let doc: toml::Table = text.parse().map_err(|e| format!("{file}: invalid TOML: {e}"))?;
     for (section, table) in &doc {
+        if section == "distance" {
+            s.distance_constraints = read_distances(table, &file)?;
+            continue;
+        }
         let t = table.as_table().ok_or_else(|| format!("{file}: [{section}] must be a table"))?;
         for (key, v) in t {
             let k = format!("{section}.{key}");
@@ -67,7 +71,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     s.metabolic_model = predgait_ocp::setup::MetabolicModel::parse(name)
                         .ok_or_else(|| format!("{file}: {k}: unknown metabolic model \"{name}\" (expected \"predsim\" or \"opensim\")"))?
                 }
-                ("simulation", "guess_final_time") => s.guess_final_time = num(v, &k, &file)?,
+                ("simulation", "guess_final_time") => s.guess_final_time = Some(num(v, &k, &file)?),
                 ("simulation", "specific_tension") => s.specific_tension = num(v, &k, &file)?,
                 ("simulation", "tendon_stiffness_scale") => {
                     let t = v.as_table().ok_or_else(|| format!("{file}: {k}: expected a table of muscle-name prefix = factor"))?;
@@ -95,6 +99,47 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
     Ok(())
 }
 
+/// `[[distance]]` tables: body_a, body_b, min, max (m), optional point_a /
+/// point_b (body-frame offsets, m).
+fn read_distances(v: &toml::Value, file: &str) -> Result<Vec<DistanceSpec>, String> {
+    let arr = v.as_array().ok_or_else(|| format!("{file}: distance: expected [[distance]] tables"))?;
+    arr.iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let k = format!("distance[{}]", i + 1);
+            let t = d.as_table().ok_or_else(|| format!("{file}: {k}: expected a table"))?;
+            let text = |name: &str| -> Result<String, String> {
+                t.get(name).and_then(|x| x.as_str()).map(str::to_string).ok_or_else(|| format!("{file}: {k}.{name}: expected a body name"))
+            };
+            let point = |name: &str| -> Result<[f64; 3], String> {
+                match t.get(name) {
+                    None => Ok([0.0; 3]),
+                    Some(x) => {
+                        let a = x.as_array().filter(|a| a.len() == 3).ok_or_else(|| format!("{file}: {k}.{name}: expected [x, y, z]"))?;
+                        Ok([num(&a[0], &k, file)?, num(&a[1], &k, file)?, num(&a[2], &k, file)?])
+                    }
+                }
+            };
+            let value = |name: &str| -> Result<f64, String> {
+                num(t.get(name).ok_or_else(|| format!("{file}: {k}.{name}: missing"))?, &format!("{k}.{name}"), file)
+            };
+            for key in t.keys() {
+                if !["body_a", "body_b", "point_a", "point_b", "min", "max"].contains(&key.as_str()) {
+                    return Err(format!("{file}: unknown setting '{k}.{key}'"));
+                }
+            }
+            Ok(DistanceSpec {
+                body_a: text("body_a")?,
+                point_a: point("point_a")?,
+                body_b: text("body_b")?,
+                point_b: point("point_b")?,
+                min: value("min")?,
+                max: value("max")?,
+            })
+        })
+        .collect()
+}
+
 fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess: &str) -> String {
     let w = &s.weights;
     let mut out = format!(
@@ -106,13 +151,31 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         out += &format!("tendon_stiffness = {k}\n");
     }
     out += &format!(
-        "activation_dynamics_smoothing = {}\nmetabolic_smoothing = {}\nmetabolic_model = \"{}\"\nspecific_tension = {}\nguess_final_time = {}\n",
-        s.activation_dynamics_smoothing, s.metabolic_smoothing, s.metabolic_model.name(), s.specific_tension, s.guess_final_time
+        "activation_dynamics_smoothing = {}\nmetabolic_smoothing = {}\nmetabolic_model = \"{}\"\nspecific_tension = {}\n",
+        s.activation_dynamics_smoothing,
+        s.metabolic_smoothing,
+        s.metabolic_model.name(),
+        s.specific_tension
     );
+    if let Some(t) = s.guess_final_time {
+        out += &format!("guess_final_time = {t}\n");
+    }
     if !s.tendon_stiffness_scale.is_empty() {
         out += "tendon_stiffness_scale = { ";
         out += &s.tendon_stiffness_scale.iter().map(|(m, f)| format!("{m} = {f}")).collect::<Vec<_>>().join(", ");
         out += " }\n";
+    }
+    for d in &s.distance_constraints {
+        let p = |v: [f64; 3]| format!("[{}, {}, {}]", v[0], v[1], v[2]);
+        out += &format!(
+            "\n[[distance]]\nbody_a = \"{}\"\npoint_a = {}\nbody_b = \"{}\"\npoint_b = {}\nmin = {}\nmax = {}\n",
+            d.body_a,
+            p(d.point_a),
+            d.body_b,
+            p(d.point_b),
+            d.min,
+            d.max
+        );
     }
     out += &format!(
         "\n[weights]\nmetabolic = {}\nmetabolic_exponent = {}\nmetabolic_per_muscle = {}\nactivation = {}\njoint_acceleration = {}\npassive_torque = {}\nactuator_excitation = {}\nslack = {}\n\n[ipopt]\ntol = {}\nmax_iter = {}\nmu_strategy = \"{}\"\n",

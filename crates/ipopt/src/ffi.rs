@@ -9,11 +9,21 @@ use std::os::raw::{c_char, c_int, c_void};
 pub type Number = f64;
 pub type Index = c_int;
 pub type Int = c_int;
+/// IPOPT 3.11's `Bool` is an int; 3.14 made it C's `bool`.
+#[cfg(not(feature = "ipopt-src"))]
 pub type Bool = c_int;
+#[cfg(feature = "ipopt-src")]
+pub type Bool = bool;
 pub type UserDataPtr = *mut c_void;
 
+#[cfg(not(feature = "ipopt-src"))]
 pub const TRUE: Bool = 1;
+#[cfg(not(feature = "ipopt-src"))]
 pub const FALSE: Bool = 0;
+#[cfg(feature = "ipopt-src")]
+pub const TRUE: Bool = true;
+#[cfg(feature = "ipopt-src")]
+pub const FALSE: Bool = false;
 
 /// Opaque `struct IpoptProblemInfo`.
 #[repr(C)]

@@ -61,6 +61,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
 use ffi::{Bool, Index, Number, FALSE, TRUE};
+// The IPOPT 3.14 static library compiled by ipopt-src.
+#[cfg(feature = "ipopt-src")]
+extern crate ipopt_src as _;
 
 /// IPOPT version found by pkg-config at build time (e.g. "3.11.9").
 pub const IPOPT_VERSION: &str = env!("PREDGAIT_IPOPT_VERSION");

@@ -14,7 +14,7 @@ fn main() {
         tendon_stiffness_scale: vec![("soleus".into(), 0.5), ("gastroc".into(), 0.5)],
         specific_tension: 0.75e6,
         half_cycle: std::env::var("HALF").is_ok(),
-        guess_final_time: std::env::var("GUESS_TF").map(|v| v.parse().unwrap()).unwrap_or(1.0),
+        guess_final_time: std::env::var("GUESS_TF").ok().map(|v| v.parse().unwrap()),
         ..Default::default()
     };
     let t0 = std::time::Instant::now();

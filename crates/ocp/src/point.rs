@@ -11,7 +11,7 @@ use predgait_model::dynamics::{inverse_dynamics_after_kinematics, DynamicsData, 
 use predgait_model::force_elements::{ActuatorKind, ForceElements};
 use predgait_model::function::Function;
 use predgait_model::kinematics::{forward_kinematics, KinematicsData, Stage};
-use predgait_model::math::Scalar;
+use predgait_model::math::{Scalar, Vec3};
 use predgait_model::metabolics::muscle_rates;
 use predgait_model::muscle::mtu;
 use predgait_model::muscle_set::MuscleSet;
@@ -25,6 +25,8 @@ pub struct PointLayout {
     pub nm: usize,
     /// Actuators with activation dynamics (ActivationCoordinateActuator).
     pub na: usize,
+    /// Distance constraints between body points.
+    pub nd: usize,
 }
 
 impl PointLayout {
@@ -68,7 +70,7 @@ impl PointLayout {
     }
     /// Constraint outputs: dynamics (nq), Hill (nm), activation lower/upper (2 nm).
     pub fn n_constraints(&self) -> usize {
-        self.nq + 3 * self.nm
+        self.nq + 3 * self.nm + self.nd
     }
     /// Cost helper outputs after the constraints: metabolic rate per muscle
     /// (nm) and passive (limit) torque per coordinate (nq).
@@ -86,6 +88,10 @@ impl PointLayout {
     }
     pub fn out_act_hi(&self, m: usize) -> usize {
         self.nq + 2 * self.nm + m
+    }
+    /// Squared transverse-plane distance of distance constraint k.
+    pub fn out_dist(&self, k: usize) -> usize {
+        self.nq + 3 * self.nm + k
     }
     pub fn out_edot(&self, m: usize) -> usize {
         self.n_constraints() + m
@@ -112,13 +118,30 @@ pub struct PointDynamics {
     pub dynamics_scale: f64,
     /// Fiber-length dependence of maintenance heat.
     pub length_dependence: Function,
+    /// Minimum/maximum distances between body points (set with
+    /// [`PointDynamics::with_distance_constraints`]).
+    pub distances: Vec<DistanceConstraint>,
+}
+
+/// A bound on the distance between two body points in the transverse
+/// (ground x–z) plane, as PredSim's constraints that keep segments of the
+/// two legs (and arms) apart: min ≤ ‖(pₐ − p_b)ₓ𝓏‖ ≤ max, imposed on the
+/// squared distance (smooth).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceConstraint {
+    pub body_a: usize,
+    pub point_a: [f64; 3],
+    pub body_b: usize,
+    pub point_b: [f64; 3],
+    /// [min, max] in metres.
+    pub bounds: [f64; 2],
 }
 
 impl PointDynamics {
     pub fn new(model: Model, muscles: MuscleSet, surrogates: SurrogateSet, forces: ForceElements, joint_damping: f64) -> PointDynamics {
         let activation_actuators: Vec<usize> =
             forces.actuators.iter().enumerate().filter(|(_, a)| matches!(a.kind, ActuatorKind::Activation(_))).map(|(i, _)| i).collect();
-        let layout = PointLayout { nq: model.n_coordinates(), nm: model.muscles.len(), na: activation_actuators.len() };
+        let layout = PointLayout { nq: model.n_coordinates(), nm: model.muscles.len(), na: activation_actuators.len(), nd: 0 };
         let is_root = model.coordinates.iter().map(|c| model.joints[c.joint].parent == 0).collect();
         let dynamics_scale = (model.mass() * 9.81 * 0.1).max(1.0);
         PointDynamics {
@@ -132,7 +155,28 @@ impl PointDynamics {
             is_root,
             dynamics_scale,
             length_dependence: smooth_fiber_length_dependence(),
+            distances: Vec::new(),
         }
+    }
+
+    /// The same dynamics with distance constraints as extra point outputs.
+    pub fn with_distance_constraints(mut self, distances: Vec<DistanceConstraint>) -> Self {
+        self.layout.nd = distances.len();
+        self.distances = distances;
+        self
+    }
+
+    /// Coordinates between a body and ground.
+    fn chain_coordinates(&self, body: usize) -> Vec<usize> {
+        let model = &self.model;
+        let mut chain = Vec::new();
+        let mut b = body;
+        while b != 0 {
+            let j = &model.joints[model.bodies[b].joint.expect("joint")];
+            chain.extend(j.coordinates.iter().copied());
+            b = j.parent;
+        }
+        chain
     }
 
     /// Entries of ∂out/∂in that the physics makes nonzero in general, whatever
@@ -142,7 +186,6 @@ impl PointDynamics {
     /// terms; limit-torque rows on their coordinate.
     pub fn structural_pattern(&self) -> Vec<(usize, usize)> {
         let l = self.layout;
-        let model = &self.model;
         let mut out = Vec::new();
         for m in 0..l.nm {
             let coords = &self.surrogates.muscles[m].coordinate_indices;
@@ -166,15 +209,15 @@ impl PointDynamics {
                 }
             }
         }
+        // Distances: the coordinates of both bodies' chains.
+        for (k, d) in self.distances.iter().enumerate() {
+            for c in self.chain_coordinates(d.body_a).into_iter().chain(self.chain_coordinates(d.body_b)) {
+                out.push((l.out_dist(k), l.q(c)));
+            }
+        }
         // Contact: every coordinate between the sphere's body and ground.
         for ce in &self.forces.contacts {
-            let mut chain = Vec::new();
-            let mut b = ce.sphere_body;
-            while b != 0 {
-                let j = &model.joints[model.bodies[b].joint.expect("joint")];
-                chain.extend(j.coordinates.iter().copied());
-                b = j.parent;
-            }
+            let chain = self.chain_coordinates(ce.sphere_body);
             for &r in &chain {
                 for &c in &chain {
                     out.push((l.out_dyn(r), l.q(c)));
@@ -213,6 +256,13 @@ impl PointDynamics {
         for i in 0..self.forces.contacts.len() {
             let cf = self.forces.contact_force(i, &ws.dynamics.kin);
             ws.external.push(ExternalForce { body: self.forces.contacts[i].sphere_body, force: cf.force_on_sphere, point: cf.point });
+        }
+        for (k, d) in self.distances.iter().enumerate() {
+            let kin = &ws.dynamics.kin;
+            let pa = kin.station_position(d.body_a, &Vec3::from_f64(d.point_a));
+            let pb = kin.station_position(d.body_b, &Vec3::from_f64(d.point_b));
+            let (dx, dz) = (pa.0[0] - pb.0[0], pa.0[2] - pb.0[2]);
+            out[l.out_dist(k)] = dx * dx + dz * dz;
         }
         let tau = &mut ws.tau;
         inverse_dynamics_after_kinematics(&self.model, &ws.external, &mut ws.dynamics, tau);

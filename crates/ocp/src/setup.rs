@@ -2,7 +2,7 @@
 //! force elements, bounds (documented rules after PredSim), quasi-random
 //! initial guess.
 
-use crate::point::PointDynamics;
+use crate::point::{DistanceConstraint, PointDynamics};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
 use predgait_model::force_elements::ForceElements;
 use predgait_model::metabolics::{linear_fiber_length_dependence, MetabolicsSettings};
@@ -38,6 +38,18 @@ impl MetabolicModel {
     }
 }
 
+/// A distance constraint by body names (see [`DistanceConstraint`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceSpec {
+    pub body_a: String,
+    pub point_a: [f64; 3],
+    pub body_b: String,
+    pub point_b: [f64; 3],
+    /// Minimum and maximum transverse-plane distance (m).
+    pub min: f64,
+    pub max: f64,
+}
+
 /// Settings of a predictive simulation.
 #[derive(Debug, Clone)]
 pub struct SimulationSettings {
@@ -48,6 +60,10 @@ pub struct SimulationSettings {
     /// cycle (PredSim's `HalfGaitCycle`); outputs are still one full cycle.
     pub half_cycle: bool,
     pub weights: CostWeights,
+    /// Bounds on distances between body points in the transverse plane at
+    /// every collocation point (PredSim keeps the feet, tibias and hands
+    /// apart this way in 3D; none by default).
+    pub distance_constraints: Vec<DistanceSpec>,
     pub final_time_bounds: [f64; 2],
     pub activation_bounds: [f64; 2],
     /// Velocity bounds: ± factor × range of motion (rad/s, m/s).
@@ -72,7 +88,9 @@ pub struct SimulationSettings {
     /// (OpenSim default 0.25 MPa; PredSim's per-muscle table: 0.6–1.0 MPa).
     pub specific_tension: f64,
     /// Initial guess of the gait-cycle duration (s).
-    pub guess_final_time: f64,
+    /// Duration of the problem's cycle (s) in the quasi-random guess; None:
+    /// PredSim's rule by speed ([`quasi_random_final_time`]).
+    pub guess_final_time: Option<f64>,
     pub surrogate_tolerance: f64,
 }
 
@@ -83,6 +101,7 @@ impl Default for SimulationSettings {
             mesh_intervals: 100,
             half_cycle: false,
             weights: CostWeights::default(),
+            distance_constraints: Vec::new(),
             final_time_bounds: [0.1, 2.0],
             activation_bounds: [0.05, 1.0],
             velocity_bound_factor: 10.0,
@@ -96,7 +115,7 @@ impl Default for SimulationSettings {
             metabolic_smoothing: 10.0,
             metabolic_model: MetabolicModel::PredSim,
             specific_tension: 0.25e6,
-            guess_final_time: 1.0,
+            guess_final_time: None,
             surrogate_tolerance: 1e-3,
         }
     }
@@ -212,7 +231,26 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     if s.predsim_limit_torques {
         forces.add_predsim_limit_torques(&model, 0.0);
     }
-    let mut dynamics = PointDynamics::new(model, muscles, surrogates, forces, s.joint_damping);
+    let body = |name: &str| {
+        model.bodies.iter().position(|b| b.name == name).ok_or_else(|| format!("distance constraint: the model has no body '{name}'"))
+    };
+    let distances = s
+        .distance_constraints
+        .iter()
+        .map(|d| {
+            if !(d.min >= 0.0 && d.max > d.min && d.max.is_finite()) {
+                return Err(format!("distance constraint {}–{}: need 0 ≤ min < max, found [{}, {}]", d.body_a, d.body_b, d.min, d.max));
+            }
+            Ok(DistanceConstraint {
+                body_a: body(&d.body_a)?,
+                point_a: d.point_a,
+                body_b: body(&d.body_b)?,
+                point_b: d.point_b,
+                bounds: [d.min, d.max],
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let mut dynamics = PointDynamics::new(model, muscles, surrogates, forces, s.joint_damping).with_distance_constraints(distances);
     dynamics.length_dependence = length_dependence;
     let l = dynamics.layout;
     let model = &dynamics.model;
@@ -315,13 +353,25 @@ pub fn half_cycle_periodicity(d: &PointDynamics) -> Result<Periodicity, String> 
     Ok(Periodicity { half_cycle: true, map })
 }
 
+/// PredSim's guess of the half-cycle duration falls linearly from 0.70 s at
+/// 0.73 m/s to 0.35 s at 2.73 m/s (Falisse et al. 2019's quasi-random guess;
+/// clamped outside); a full cycle takes twice that.
+pub fn quasi_random_final_time(speed: f64, half_cycle: bool) -> f64 {
+    let t = (0.70 - 0.35 * (speed - 0.73) / 2.0).clamp(0.35, 0.70);
+    if half_cycle {
+        t
+    } else {
+        2.0 * t
+    }
+}
+
 /// PredSim's quasi-random guess: pelvis moving forward at the target speed,
 /// every other coordinate at its default, activations 0.1, tendon forces 0.1.
 pub fn quasi_random_guess(nlp: &GaitNlp, s: &SimulationSettings) -> Vec<f64> {
     let l = nlp.layout;
     let model = &nlp.dynamics.model;
     let mut x = vec![0.0; nlp.n_variables()];
-    let tf = s.guess_final_time;
+    let tf = s.guess_final_time.unwrap_or_else(|| quasi_random_final_time(s.speed, s.half_cycle));
     let fx = nlp.settings.forward_coordinate;
     let n_points = nlp.n_state_points();
     let tau = &nlp.radau.tau;
@@ -381,7 +431,7 @@ pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osi
         t1 = 0.5 * (t0 + t1);
     }
     let tf = t1 - t0;
-    let mut x = quasi_random_guess(nlp, &SimulationSettings { guess_final_time: tf, ..s.clone() });
+    let mut x = quasi_random_guess(nlp, &SimulationSettings { guess_final_time: Some(tf), ..s.clone() });
     let fx = nlp.settings.forward_coordinate;
     let interp = |c: usize, t: f64| -> f64 {
         let k = time.partition_point(|&v| v <= t).clamp(1, time.len() - 1);

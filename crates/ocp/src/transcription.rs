@@ -340,6 +340,10 @@ impl GaitNlp {
                 lo[r + l.out_dyn(i)] = f64::NEG_INFINITY;
                 hi[r + l.out_dyn(i)] = f64::INFINITY;
             }
+            for (k, d) in self.dynamics.distances.iter().enumerate() {
+                lo[r + l.out_dist(k)] = d.bounds[0] * d.bounds[0];
+                hi[r + l.out_dist(k)] = d.bounds[1] * d.bounds[1];
+            }
             for k in 0..l.nm {
                 lo[r + l.out_act_lo(k)] = 0.0;
                 hi[r + l.out_act_lo(k)] = f64::INFINITY;
@@ -475,8 +479,11 @@ impl GaitNlp {
             format!("Hill equilibrium of {}", model.muscles[k - l.nq].name)
         } else if k < l.nq + 2 * l.nm {
             format!("activation-rate lower bound of {}", model.muscles[k - l.nq - l.nm].name)
-        } else if k < l.n_constraints() {
+        } else if k < l.nq + 3 * l.nm {
             format!("activation-rate upper bound of {}", model.muscles[k - l.nq - 2 * l.nm].name)
+        } else if k < l.n_constraints() {
+            let d = &self.dynamics.distances[k - l.nq - 3 * l.nm];
+            format!("distance between {} and {}", model.bodies[d.body_a].name, model.bodies[d.body_b].name)
         } else {
             format!("collocation defect of state {}", k - l.n_constraints())
         };

@@ -1,6 +1,6 @@
 //! The transcription's exact sparse Jacobian and objective gradient equal
 //! central finite differences on a small mesh of the default model.
-use predgait_ocp::setup::{build, SimulationSettings};
+use predgait_ocp::setup::{build, DistanceSpec, SimulationSettings};
 use std::path::PathBuf;
 
 #[test]
@@ -18,9 +18,32 @@ fn jacobian_and_gradient_match_finite_differences_bcn_cp1() {
     check(&p);
 }
 
+/// With a half gait cycle (mirrored periodicity) and a distance constraint
+/// between the feet, both of which add their own Jacobian entries.
+#[test]
+fn jacobian_matches_finite_differences_half_cycle_with_distance_constraint() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    let distance = DistanceSpec {
+        body_a: "calcn_r".into(),
+        point_a: [0.05, 0.0, 0.0],
+        body_b: "calcn_l".into(),
+        point_b: [0.0; 3],
+        min: 0.09,
+        max: 2.0,
+    };
+    check_with(&p, SimulationSettings { half_cycle: true, distance_constraints: vec![distance], ..settings() });
+}
+
+fn settings() -> SimulationSettings {
+    SimulationSettings { mesh_intervals: 2, speed: 1.2, ..Default::default() }
+}
+
 fn check(path: &std::path::Path) {
+    check_with(path, settings());
+}
+
+fn check_with(path: &std::path::Path, settings: SimulationSettings) {
     let model = predgait_model::load_model(path).expect("run scripts/fetch-models.sh");
-    let settings = SimulationSettings { mesh_intervals: 2, speed: 1.2, ..Default::default() };
     let mut nlp = build(model, &settings).unwrap();
     let n = nlp.n_variables();
     let m = nlp.n_constraints();

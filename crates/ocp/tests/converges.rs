@@ -1,0 +1,82 @@
+//! A small predictive problem solves to IPOPT's "Optimal Solution Found":
+//! the CP child's 2D model (BCN_CP1, PredSim's settings for it) on a coarse
+//! mesh from the child's measured gait, full cycle and half cycle with
+//! left/right symmetry. The solution is checked independently of IPOPT's
+//! verdict: every constraint holds, the cycle is periodic (mirrored for the
+//! half cycle) and the pelvis moves at the imposed speed.
+use predgait_ocp::setup::{build_with_guess, Guess, SimulationSettings};
+use predgait_ocp::solve::solve;
+use std::path::PathBuf;
+
+fn shared(rel: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared").join(rel);
+    if p.exists() {
+        Some(p)
+    } else {
+        println!("SKIP converges: {} absent", p.display());
+        None
+    }
+}
+
+fn solve_bcn(half_cycle: bool, mesh: usize) {
+    let (Some(model), Some(motion)) = (shared("models/cp/BCN_CP1_PredSim.osim"), shared("data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot"))
+    else {
+        return;
+    };
+    let s = SimulationSettings {
+        mesh_intervals: mesh,
+        speed: 1.124,
+        half_cycle,
+        tendon_stiffness_scale: vec![("soleus".into(), 0.5), ("gastroc".into(), 0.5)],
+        specific_tension: 0.75e6,
+        ..Default::default()
+    };
+    let model = predgait_model::load_model(&model).unwrap();
+    let guess = Guess::Motion(predgait_osim::read_storage(&motion).unwrap(), motion.display().to_string());
+    let mut nlp = build_with_guess(model, &s, &guess).unwrap();
+    let opts = predgait_ipopt::SolverOptions { max_iter: 1500, ..Default::default() };
+    let start = nlp.guess.clone();
+    let r = solve(&mut nlp, start, &opts, |_| true).unwrap();
+    println!("half_cycle {half_cycle}, N {mesh}: {} after {} iterations, objective {:.3}", r.status, r.iterations, r.objective);
+    assert!(r.status.is_success(), "{}", r.status);
+
+    // Independent checks on the returned point (unscaled constraints).
+    let x = &r.x;
+    let mut g = vec![0.0; nlp.n_constraints()];
+    nlp.constraints(x, &mut g);
+    let (glo, ghi) = nlp.constraint_bounds();
+    let scales = nlp.constraint_scales();
+    let worst = (0..g.len()).map(|i| (glo[i] - g[i]).max(g[i] - ghi[i]).max(0.0) / scales[i]).fold(0.0, f64::max);
+    assert!(worst < 1e-6, "constraint violation {worst:.3e}");
+    let l = nlp.layout;
+    let last = nlp.n_state_points() - 1;
+    let fx = nlp.settings.forward_coordinate;
+    let tf = x[nlp.final_time()];
+    let moved = x[nlp.state(last, l.q(fx))] - x[nlp.state(0, l.q(fx))];
+    assert!((moved - s.speed * tf).abs() < 1e-6 * s.speed * tf, "distance {moved} vs {}", s.speed * tf);
+    let names: Vec<&str> = nlp.dynamics.model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    for (i, name) in names.iter().enumerate() {
+        if i == fx {
+            continue;
+        }
+        // The end state is the start state (full cycle) or its mirror image.
+        let partner = if half_cycle {
+            predgait_ocp::setup::mirror_name(name).map(|m| names.iter().position(|n| *n == m).unwrap()).unwrap_or(i)
+        } else {
+            i
+        };
+        let (end, start) = (x[nlp.state(last, l.q(i))], x[nlp.state(0, l.q(partner))]);
+        assert!((end - start).abs() < 1e-6, "{name}: end {end} vs start of {} {start}", names[partner]);
+    }
+    assert!(tf > s.final_time_bounds[0] && tf < s.final_time_bounds[1]);
+}
+
+#[test]
+fn bcn_cp1_full_cycle_converges() {
+    solve_bcn(false, 10);
+}
+
+#[test]
+fn bcn_cp1_half_cycle_with_symmetry_converges() {
+    solve_bcn(true, 10);
+}

@@ -3,6 +3,7 @@
 
 mod args;
 mod model_cmd;
+mod personalize_cmd;
 mod simulate_cmd;
 mod stats_cmd;
 
@@ -18,6 +19,7 @@ USAGE:
                             [--range NAME=LO:HI,...] [--json]
   predgait simulate [--model MODEL.osim] [--config SIM.toml] [--speed M_PER_S]
                     [--guess quasi-random|FILE.mot] [--mesh N] [--max-iter K] --out DIR
+  predgait personalize PARTICIPANT.toml --out DIR
   predgait stats spm-paired --a A.csv --b B.csv [--alpha 0.05] [--one-tailed] [--json]
   predgait stats shapley --values V.json [--json]
   predgait --help | --version
@@ -51,6 +53,7 @@ fn run(argv: &[String]) -> Result<(), String> {
         Some("model") => model_cmd::run(&argv[1..]),
         Some("stats") => stats_cmd::run(&argv[1..]),
         Some("simulate") => simulate_cmd::run(&argv[1..]),
+        Some("personalize") => personalize_cmd::run(&argv[1..]),
         Some(other) => Err(format!("unknown command '{other}'\n\n{USAGE}")),
     }
 }

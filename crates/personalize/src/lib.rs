@@ -1,11 +1,26 @@
 //! Personalization of musculoskeletal models from a participant's clinical
-//! data (seed, "Model personalization"). Done so far: the clinical exam
-//! reader (.xlsx, .csv, .toml) and weakness scale factors from manual muscle
-//! testing (eq. 5). Contractures, bony deformities and the eight models are
-//! the next steps (issue #6).
+//! data (seed, "Model personalization"): the participant file, the clinical
+//! exam reader (.xlsx, .csv, .toml), the scaled reference model (eq. 4),
+//! weakness from manual muscle testing (eq. 5), contractures (optimal fiber
+//! lengths, eq. 6, limit-torque onsets), bony deformities (eq. 7) and the
+//! eight models of the seed's Table 2 written as .osim files edited in place
+//! plus `personalization.json`.
 
+pub mod contracture;
+pub mod deformity;
+pub mod error;
 pub mod exam;
+pub mod names;
+pub mod osim_edit;
+pub mod output;
+pub mod participant;
+pub mod pipeline;
+pub mod scaling;
+pub mod torque;
 pub mod weakness;
 
+pub use error::PersonalizeError;
 pub use exam::{read_exam, ClinicalExam, ExamError, ExamField, FieldKind};
+pub use participant::{read_participant, Participant};
+pub use pipeline::{personalize, Change, Options, Personalization, Variant, VARIANTS};
 pub use weakness::{mmt_scale_factor, weakness_factors, MuscleGroup, Weakness, MUSCLE_GROUPS};

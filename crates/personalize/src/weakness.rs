@@ -34,7 +34,7 @@ pub const MUSCLE_GROUPS: &[MuscleGroup] = &[
     MuscleGroup {
         name: "hip abductors",
         exam_fields: &["strength_hpabd"],
-        muscles: &["glut_med1", "glut_med2", "glut_med3", "glut_min1", "glut_min2", "glut_min3", "tfl", "piri"],
+        muscles: &["glut_med1", "glut_med2", "glut_med3", "glut_min1", "glut_min2", "glut_min3", "tfl", "peri", "piri"],
         plantar_flexor: false,
     },
     MuscleGroup {

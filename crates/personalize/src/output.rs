@@ -1,0 +1,123 @@
+//! Output of a personalization: the eight .osim files, `personalization.json`
+//! (issue #6 contract) and a readable change table.
+
+use crate::contracture::{FitStatus, TARGET_TORQUE};
+use crate::error::PersonalizeError;
+use crate::pipeline::Personalization;
+use serde_json::{json, Map, Value};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+impl Personalization {
+    /// `personalization.json`: every muscle and every limit-torque coordinate
+    /// of every model, and the list of changes.
+    pub fn to_json(&self) -> Value {
+        let mut models = Map::new();
+        for v in &self.variants {
+            let model = if v.geo { self.geo.as_ref().expect("geo variant has a GEO model") } else { &self.gen };
+            let mut muscles = Map::new();
+            for (m, mu) in model.muscles.iter().enumerate() {
+                let p = &v.params.muscles[m];
+                muscles.insert(
+                    mu.name.clone(),
+                    json!({
+                        "active_force_scale": p.active_force_scale,
+                        "optimal_fiber_length": p.optimal_fiber_length,
+                        "tendon_slack_length": p.tendon_slack_length,
+                        "max_isometric_force": p.max_isometric_force,
+                    }),
+                );
+            }
+            let mut coords = Map::new();
+            for (k, co) in model.coordinates.iter().enumerate() {
+                if let Some(l) = v.params.limits[k] {
+                    coords.insert(co.name.clone(), json!({"limit_torque_lower_onset": l.lower, "limit_torque_upper_onset": l.upper}));
+                }
+            }
+            models.insert(v.name.to_string(), json!({"muscles": muscles, "coordinates": coords}));
+        }
+        let changes: Vec<Value> = self
+            .changes
+            .iter()
+            .map(|c| {
+                json!({"model": c.model, "target": c.target, "parameter": c.parameter, "old": c.old, "new": c.new,
+                       "exam_field": c.exam_field, "exam_value": c.exam_value})
+            })
+            .collect();
+        json!({"models": models, "changes": changes})
+    }
+
+    /// The readable table: notes, contracture fits, then every change.
+    pub fn change_table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "# Personalization of {} ({})", self.participant.id, self.participant.source.display());
+        let _ = writeln!(s, "\n## Notes");
+        for n in &self.notes {
+            let _ = writeln!(s, "- {n}");
+        }
+        for (title, c) in [("GEN", &self.contractures_gen), ("GEO", &self.contractures_geo)] {
+            if title == "GEO" && self.geo.is_none() {
+                continue;
+            }
+            let _ = writeln!(s, "\n## Contracture fits on {title} (net joint torque {TARGET_TORQUE} N·m at 1 % activation)");
+            for f in &c.fits {
+                let posture: Vec<String> = f.posture.iter().map(|(n, v)| format!("{n}={:.1}°", v.to_degrees())).collect();
+                let status = match f.status {
+                    FitStatus::Fitted => "fitted",
+                    FitStatus::AlreadyAtTarget => "already ≥ target at nominal l_opt: unchanged",
+                    FitStatus::BoundReached => "TARGET NOT REACHED at the smallest scale",
+                };
+                let _ = writeln!(
+                    s,
+                    "- {}: {} = {} → l_opt × {:.4} ({}); {} torque {:.3} → {:.3} N·m (target {:.1}) at {}",
+                    f.rule,
+                    f.exam_field,
+                    f.exam_value,
+                    f.scale,
+                    status,
+                    f.coordinate,
+                    f.torque_nominal,
+                    f.torque,
+                    f.target,
+                    posture.join(", ")
+                );
+            }
+        }
+        let _ = writeln!(s, "\n## Changes relative to GEN (GEN: relative to the input model)");
+        let _ = writeln!(s, "{:<5} {:<28} {:<26} {:>14} {:>14}  source", "model", "target", "parameter", "old", "new");
+        for c in &self.changes {
+            let src = match (&c.exam_field, c.exam_value) {
+                (Some(f), Some(v)) => format!("{f} = {v}"),
+                (Some(f), None) => f.clone(),
+                _ => "-".into(),
+            };
+            let _ = writeln!(s, "{:<5} {:<28} {:<26} {:>14.6} {:>14.6}  {src}", c.model, c.target, c.parameter, c.old, c.new);
+        }
+        s
+    }
+
+    /// File name of a variant's model.
+    pub fn model_file(&self, variant: &str) -> String {
+        format!("{}_{variant}.osim", self.participant.id)
+    }
+
+    /// Write the eight models, `personalization.json` and `changes.md` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, PersonalizeError> {
+        let fail = |p: &Path, e: std::io::Error| PersonalizeError::new(p.display().to_string(), "", format!("cannot write: {e}"));
+        std::fs::create_dir_all(dir).map_err(|e| fail(dir, e))?;
+        let mut written = Vec::new();
+        for v in &self.variants {
+            let p = dir.join(self.model_file(v.name));
+            std::fs::write(&p, v.osim.render()).map_err(|e| fail(&p, e))?;
+            written.push(p);
+        }
+        let p = dir.join("personalization.json");
+        let text = serde_json::to_string_pretty(&self.to_json()).expect("JSON of finite numbers");
+        std::fs::write(&p, text + "\n").map_err(|e| fail(&p, e))?;
+        written.push(p);
+        let p = dir.join("changes.md");
+        std::fs::write(&p, self.change_table()).map_err(|e| fail(&p, e))?;
+        written.push(p);
+        Ok(written)
+    }
+}

@@ -11,8 +11,10 @@
 //! length of the contracted muscles is scaled (bisection on the scale) until
 //! the net modelled joint torque — all muscles plus the coordinate's limit
 //! torque ([`crate::torque`]) — is 15 N·m against the motion at the measured
-//! end of range. Fits are sequential (soleus, gastrocnemii, knee flexors,
-//! then iliopsoas), each with the earlier ones applied.
+//! end of range. The fits interact (the gastrocnemii add ankle torque in the
+//! soleus posture, ...), so they are repeated in turn until no scale changes:
+//! every target holds in the final model. A rule whose torque is already at
+//! least 15 N·m with the nominal l_opt changes nothing.
 //!
 //! - rectus femoris: slow Duncan-Ely score 0/1/2 → l_opt scale 1.0/0.9/0.8;
 //! - iliopsoas (eq. 6): Δθ_hip = (θ_bi − θ_uni)·mean(ma_knee/ma_hip) over the
@@ -180,6 +182,7 @@ pub fn estimate(
     };
     let deg = f64::to_radians;
     let bad = |f: &Source, m: String| PersonalizeError::new(exam.source.clone(), f.exam_field.clone(), m);
+    let mut jobs: Vec<Job> = Vec::new();
     for side in ["r", "l"] {
         let (Some(_hip), Some(knee), Some(ankle)) = (
             coordinate_of(model, "hip_flexion", side),
@@ -244,8 +247,7 @@ pub fn estimate(
                 continue;
             }
             let posture = vec![(cname(knee), deg(knee_deg)), (cname(ankle), deg(f.exam_value))];
-            let which = muscles_of(model, stems, side);
-            fit(model, &mut p, base, &mut out, rule, &which, ankle, posture, -TARGET_TORQUE, &f)?;
+            jobs.push(Job { rule, which: muscles_of(model, stems, side), c: ankle, posture, target: -TARGET_TORQUE, src: f });
         }
         // Knee flexors at the bilateral popliteal angle.
         if let Some(f) = field(exam, &format!("prom_poplbi_{side}")) {
@@ -259,8 +261,14 @@ pub fn estimate(
                 ));
             } else {
                 let posture = bilateral_posture(model, side, f.exam_value)?;
-                let which = muscles_of(model, &muscles.knee_flexors, side);
-                fit(model, &mut p, base, &mut out, "knee flexors", &which, knee, posture, -TARGET_TORQUE, &f)?;
+                jobs.push(Job {
+                    rule: "knee flexors",
+                    which: muscles_of(model, &muscles.knee_flexors, side),
+                    c: knee,
+                    posture,
+                    target: -TARGET_TORQUE,
+                    src: f,
+                });
             }
         } else {
             out.notes.push(format!("prom_poplbi_{side}: not measured, knee flexors not personalized"));
@@ -286,11 +294,56 @@ pub fn estimate(
         let c = other_side(side);
         let (Some(hip), Some(_)) = (coordinate_of(model, "hip_flexion", c), coordinate_of(model, "knee_angle", c)) else { continue };
         let posture = vec![(model.coordinates[hip].name.clone(), dtheta)];
-        let which = muscles_of(model, &muscles.iliopsoas, c);
         let src = Source { exam_field: format!("{} − {}", bi.exam_field, uni.exam_field), exam_value: bi.exam_value - uni.exam_value };
-        fit(model, &mut p, base, &mut out, "iliopsoas", &which, hip, posture, TARGET_TORQUE, &src)?;
+        jobs.push(Job { rule: "iliopsoas", which: muscles_of(model, &muscles.iliopsoas, c), c: hip, posture, target: TARGET_TORQUE, src });
     }
+    // The fits interact (e.g. a shorter gastrocnemius adds ankle torque in the
+    // soleus posture): repeat them in turn, each with the others' current
+    // scales, until no scale changes (all targets then hold in the final model).
+    jobs.retain(|j| {
+        if j.which.is_empty() {
+            out.notes.push(format!("{}: the model has no {} muscles", j.src.exam_field, j.rule));
+        }
+        !j.which.is_empty()
+    });
+    let geometry: Vec<PostureGeometry> =
+        jobs.iter().map(|j| Ok(PostureGeometry::new(model, posture_q(model, &j.posture)?))).collect::<Result<_, PersonalizeError>>()?;
+    let mut fits: Vec<Fit> = Vec::new();
+    for pass in 0..MAX_PASSES {
+        let mut change: f64 = 0.0;
+        let mut now = Vec::new();
+        for (j, pg) in jobs.iter().zip(&geometry) {
+            let f = fit(model, &mut p, base, j, pg)?;
+            let prev = fits.get(now.len()).map(|x: &Fit| x.scale).unwrap_or(1.0);
+            change = change.max((f.scale - prev).abs());
+            now.push(f);
+        }
+        fits = now;
+        if change < 1e-13 || pass + 1 == MAX_PASSES {
+            break;
+        }
+    }
+    for (j, f) in jobs.iter().zip(&fits) {
+        for &m in &j.which {
+            out.lopt_scale[m] = f.scale;
+            out.lopt_source[m] = if f.status == FitStatus::AlreadyAtTarget { None } else { Some(j.src.clone()) };
+        }
+    }
+    out.fits = fits;
     Ok(out)
+}
+
+/// Passes over the interacting fits.
+const MAX_PASSES: usize = 100;
+
+/// One contracture to fit.
+struct Job {
+    rule: &'static str,
+    which: Vec<usize>,
+    c: usize,
+    posture: Vec<(String, f64)>,
+    target: f64,
+    src: Source,
 }
 
 /// Bilateral popliteal posture: both hips flexed 90°, the tested knee at `knee_deg`.
@@ -333,30 +386,15 @@ pub fn hip_flexion_increase(
     Ok((theta_bi - theta_uni).to_radians() * ratios.iter().sum::<f64>() / ratios.len() as f64)
 }
 
-/// Fit the l_opt scale of `which` so that the net torque about `c` in
-/// `posture` equals `target` (signed); record it in `out` and apply to `p`.
-fn fit(
-    model: &Model,
-    p: &mut ParamSet,
-    base: &ParamSet,
-    out: &mut Contractures,
-    rule: &'static str,
-    which: &[usize],
-    c: usize,
-    posture: Vec<(String, f64)>,
-    target: f64,
-    src: &Source,
-) -> Result<(), PersonalizeError> {
-    if which.is_empty() {
-        out.notes.push(format!("{}: the model has no {rule} muscles", src.exam_field));
-        return Ok(());
-    }
-    let pg = PostureGeometry::new(model, posture_q(model, &posture)?);
+/// Fit the l_opt scale of the job's muscles so that the net torque about
+/// its coordinate in its posture equals its (signed) target; applied to `p`.
+fn fit(model: &Model, p: &mut ParamSet, base: &ParamSet, job: &Job, pg: &PostureGeometry) -> Result<Fit, PersonalizeError> {
+    let (which, c, target) = (&job.which, job.c, job.target);
     let dir = target.signum();
     // g(s) = dir·τ(s) − |target|, decreasing in s; a failed equilibrium
     // (fibers stretched beyond F̃ᵀ = 5) counts as above the target.
     let eval = |s: f64, p: &mut ParamSet| -> Result<Option<f64>, PersonalizeError> {
-        for &m in which {
+        for &m in which.iter() {
             p.muscles[m].optimal_fiber_length = base.muscles[m].optimal_fiber_length * s;
         }
         match pg.net_torque(model, p, c, EXAM_ACTIVATION) {
@@ -384,22 +422,17 @@ fn fit(
         (lo, FitStatus::Fitted)
     };
     let torque = eval(scale, p)?.unwrap_or(f64::NAN);
-    for &m in which {
-        out.lopt_scale[m] = scale;
-        out.lopt_source[m] = if status == FitStatus::AlreadyAtTarget { None } else { Some(src.clone()) };
-    }
-    out.fits.push(Fit {
-        rule,
+    Ok(Fit {
+        rule: job.rule,
         muscles: which.iter().map(|&m| model.muscles[m].name.clone()).collect(),
         coordinate: model.coordinates[c].name.clone(),
-        posture,
-        exam_field: src.exam_field.clone(),
-        exam_value: src.exam_value,
+        posture: job.posture.clone(),
+        exam_field: job.src.exam_field.clone(),
+        exam_value: job.src.exam_value,
         target,
         torque_nominal: nominal,
         scale,
         torque,
         status,
-    });
-    Ok(())
+    })
 }

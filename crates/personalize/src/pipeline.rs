@@ -7,7 +7,8 @@
 //! - C: optimal fiber lengths and limit-torque onsets ([`crate::contracture`]),
 //!   estimated on GEN for C/WC and separately on GEO for CG/WCG (seed).
 //! - G: the GEO model file (its joint centres, muscle paths, optimal fiber
-//!   and tendon slack lengths) with GEN's max isometric forces; all other
+//!   and tendon slack lengths), scaled to the participant's mass like GEN
+//!   when its mass differs, with GEN's max isometric forces; all other
 //!   parameters (active-force scales, limit torques) as GEN.
 //!   Without a `geo_model` the G variants use GEN's geometry (so G = GEN,
 //!   WG = W, CG = C, WCG = WC); this is stated in the notes and the change table.
@@ -157,7 +158,14 @@ pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization
     let (geo_text, geo) = match &part.geo_model {
         Some(path) => {
             let mut t = OsimText::read(path)?;
-            let g = load(&t)?;
+            let mut g = load(&t)?;
+            // Same anthropometry as GEN: body masses to the participant's mass.
+            if let Some(mass) = part.mass {
+                if !scale_to_mass(&mut t, &g, mass)?.is_empty() {
+                    notes.push(format!("GEO model scaled from {:.3} kg to {mass} kg (same rules as GEN)", g.mass()));
+                    g = load(&t)?;
+                }
+            }
             let names = |m: &Model| m.muscles.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
             if names(&g) != names(&gen) || g.coordinates.iter().map(|c| &c.name).ne(gen.coordinates.iter().map(|c| &c.name)) {
                 return Err(PersonalizeError::new(

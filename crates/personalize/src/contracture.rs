@@ -215,19 +215,39 @@ pub fn estimate(
                     l.upper = deg(f.exam_value - KNEE_ONSET_OFFSET_DEG);
                     out.limits[knee] = Some((l.lower, l.upper));
                     out.limit_source[knee].1 = Some(f);
+                } else {
+                    out.notes.push(format!("{}: {} has no PredSim limit torque, not personalized", f.exam_field, cname(knee)));
                 }
+            } else {
+                out.notes.push(format!(
+                    "{}: {} within the typical range (≥ {}°), knee limit torque not personalized",
+                    f.exam_field, f.exam_value, typical.knee_extension
+                ));
             }
         } else {
             out.notes.push(format!("prom_knext_{side}: not measured, knee limit torque not personalized"));
         }
         // Plantarflexion deficit → ankle lower limit onset.
         if let Some(f) = field(exam, &format!("prom_anklepf_{side}")) {
-            if f.exam_value > typical.plantarflexion {
+            if f.exam_value > 20.0 {
+                return Err(bad(
+                    &f,
+                    format!("maximal plantarflexion is an ankle angle (plantarflexion negative) ≤ 20°, found {}", f.exam_value),
+                ));
+            }
+            if f.exam_value <= typical.plantarflexion {
+                out.notes.push(format!(
+                    "{}: {} within the typical range (≤ {}°), ankle limit torque not personalized",
+                    f.exam_field, f.exam_value, typical.plantarflexion
+                ));
+            } else {
                 let onset = if f.exam_value > typical.plantarflexion_severe { PF_ONSET_SEVERE_DEG } else { PF_ONSET_DISCRETE_DEG };
                 if let Some(l) = p.limits[ankle].as_mut() {
                     l.lower = deg(onset);
                     out.limits[ankle] = Some((l.lower, l.upper));
                     out.limit_source[ankle].0 = Some(f);
+                } else {
+                    out.notes.push(format!("{}: {} has no PredSim limit torque, not personalized", f.exam_field, cname(ankle)));
                 }
             }
         } else {

@@ -116,7 +116,9 @@ pub fn weakness_factors(exam: &ClinicalExam, muscles: &[&str], groups: &[MuscleG
             _ => (m, ""),
         };
         let Some(g) = groups.iter().find(|g| g.muscles.contains(&stem)) else { continue };
-        let field = g.exam_fields.iter().map(|f| format!("{f}_{side}")).find(|f| exam.fields.contains_key(f));
+        // The first field with a value, else the first present (not measured).
+        let present: Vec<String> = g.exam_fields.iter().map(|f| format!("{f}_{side}")).filter(|f| exam.fields.contains_key(f)).collect();
+        let field = present.iter().find(|f| exam.fields[*f].value.is_some()).or(present.first()).cloned();
         let (exam_field, score) = match &field {
             Some(f) => (Some(exam.fields[f].original.clone()), exam.fields[f].value),
             None => (None, None),

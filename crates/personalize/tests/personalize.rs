@@ -358,6 +358,7 @@ fn exam_errors_reach_the_caller() {
         ("[exam]\npROM_Poplbi_R = 65\n", vec!["pROM_Poplbi_R", "knee angle", "65"]),
         ("[exam]\npROM_Knext_L = 20\n", vec!["pROM_Knext_L", "knee angle"]),
         ("[exam]\nstrength_Knfl_L = 7\n", vec!["strength_Knfl_L", "[0, 5]"]),
+        ("[exam]\npROM_Anklepf_R = 40\n", vec!["pROM_Anklepf_R", "plantarflexion negative", "40"]),
         ("[exam]\nDuncan_Ely_R = 3\n", vec!["Duncan_Ely_R", "[0, 2]"]),
         ("[exam]\npROM_Ankledf90_R = \"stiff\"\n", vec!["pROM_Ankledf90_R", "expected a number"]),
     ] {

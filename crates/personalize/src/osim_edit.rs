@@ -139,6 +139,43 @@ impl OsimText {
             .collect()
     }
 
+    /// Multiply every numeric value whose element is picked: `pick` gets the
+    /// element path from the root as (tag, name attribute) pairs and returns
+    /// the factor (None: leave it). Returns the number of values changed.
+    pub fn scale_where(&mut self, pick: impl Fn(&[(&str, Option<&str>)]) -> Option<f64>) -> Result<usize, PersonalizeError> {
+        if let Some(e) = &self.parse_error {
+            return Err(self.err(String::new(), format!("invalid XML: {e}")));
+        }
+        let doc = roxmltree::Document::parse(&self.parse_text).map_err(|e| self.err(String::new(), format!("invalid XML: {e}")))?;
+        let mut todo = Vec::new();
+        for n in doc.descendants().filter(|n| n.is_element()) {
+            let mut path: Vec<(&str, Option<&str>)> =
+                n.ancestors().filter(|a| a.is_element()).map(|a| (a.tag_name().name(), a.attribute("name"))).collect();
+            path.reverse();
+            let Some(f) = pick(&path) else { continue };
+            let texts: Vec<_> = n.children().filter(|c| c.is_text() && !c.text().unwrap_or("").trim().is_empty()).collect();
+            let [t] = texts.as_slice() else { continue };
+            let r = t.range();
+            let raw = &self.text[r.clone()];
+            let start = r.start + (raw.len() - raw.trim_start().len());
+            let range = start..start + raw.trim().len();
+            let at = || path.iter().map(|(t, n)| n.map(|n| format!("{t}[{n}]")).unwrap_or(t.to_string())).collect::<Vec<_>>().join("/");
+            // Compose with an earlier edit of the same value.
+            let current = self.edits.iter().find(|(e, _)| *e == range).map(|(_, v)| v.as_str()).unwrap_or(raw.trim());
+            let values: Vec<f64> = current
+                .split_whitespace()
+                .map(|w| w.parse::<f64>().map_err(|_| self.err(at(), format!("not a number: '{w}'"))))
+                .collect::<Result<_, _>>()?;
+            todo.push((range, values.iter().map(|v| format_number(v * f)).collect::<Vec<_>>().join(" ")));
+        }
+        let n = todo.len();
+        for (r, v) in todo {
+            self.edits.retain(|(e, _)| *e != r);
+            self.edits.push((r, v));
+        }
+        Ok(n)
+    }
+
     /// The edited text.
     pub fn render(&self) -> String {
         let mut edits = self.edits.clone();

@@ -9,7 +9,9 @@
 //! model = "BCN_CP1_PredSim.osim"  # scaled (or generic) model: the GEN source
 //! geo_model = "BCN_CP1_GEO.osim"  # optional MRI-informed model
 //! mass = 31.0                     # kg (optional: the model's mass)
-//! height = 1.40                   # m (optional, recorded)
+//! height = 1.40                   # m (optional)
+//! model_height = 1.70             # m (optional: the generic model's height;
+//!                                 #  with `height`, lengths scale by their ratio)
 //! speed = 1.124                   # m/s
 //! exam = "CE_BCN_CP1.xlsx"        # .xlsx, .csv or .toml
 //! gait = ["CP4_T0_10_L_IK.mot"]
@@ -28,12 +30,14 @@ pub struct Participant {
     /// Subject mass (kg); None: the model's mass (the model is already scaled).
     pub mass: Option<f64>,
     pub height: Option<f64>,
+    /// Height of the (generic) model; with `height`, segment lengths are scaled.
+    pub model_height: Option<f64>,
     pub speed: f64,
     pub exam: PathBuf,
     pub gait: Vec<PathBuf>,
 }
 
-const KEYS: &[&str] = &["id", "model", "geo_model", "mass", "height", "speed", "exam", "gait"];
+const KEYS: &[&str] = &["id", "model", "geo_model", "mass", "height", "model_height", "speed", "exam", "gait"];
 
 /// Read and validate a participant file.
 pub fn read_participant(path: &Path) -> Result<Participant, PersonalizeError> {
@@ -87,12 +91,19 @@ pub fn read_participant(path: &Path) -> Result<Participant, PersonalizeError> {
     let geo_model = string("geo_model")?.map(|s| file_at("geo_model", &s)).transpose()?;
     let mass = number("mass")?;
     let height = number("height")?;
+    let model_height = number("model_height")?;
     let speed = number("speed")?.ok_or_else(|| err(&field("speed"), "missing (required)".into()))?;
     if mass.is_some_and(|m| !(1.0..=300.0).contains(&m)) {
         return Err(err(&field("mass"), format!("mass must be in [1, 300] kg, found {}", mass.unwrap())));
     }
     if height.is_some_and(|h| !(0.3..=2.5).contains(&h)) {
         return Err(err(&field("height"), format!("height must be in [0.3, 2.5] m, found {}", height.unwrap())));
+    }
+    if let Some(h) = model_height.filter(|h| !(0.3..=2.5).contains(h)) {
+        return Err(err(&field("model_height"), format!("height must be in [0.3, 2.5] m, found {h}")));
+    }
+    if model_height.is_some() && height.is_none() {
+        return Err(err(&field("model_height"), "given without the participant's height".into()));
     }
     if speed > 5.0 {
         return Err(err(&field("speed"), format!("walking speed must be at most 5 m/s, found {speed}")));
@@ -110,5 +121,5 @@ pub fn read_participant(path: &Path) -> Result<Participant, PersonalizeError> {
             .collect::<Result<_, _>>()?,
         Some(v) => return Err(err(&field("gait"), format!("expected an array of file names, found {v}"))),
     };
-    Ok(Participant { source: path.to_path_buf(), id, model, geo_model, mass, height, speed, exam, gait })
+    Ok(Participant { source: path.to_path_buf(), id, model, geo_model, mass, height, model_height, speed, exam, gait })
 }

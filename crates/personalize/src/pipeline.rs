@@ -22,7 +22,7 @@ use crate::exam::{read_exam, ClinicalExam};
 use crate::names::split_side;
 use crate::osim_edit::OsimText;
 use crate::participant::Participant;
-use crate::scaling::scale_to_mass;
+use crate::scaling::{scale_lengths, scale_to_mass};
 use crate::torque::ParamSet;
 use crate::weakness::{weakness_factors, MuscleGroup, Weakness, MUSCLE_GROUPS};
 use predgait_model::Model;
@@ -131,6 +131,24 @@ pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization
     let src = load(&src_text)?;
     let mut gen_text = src_text.clone();
     let mut changes = Vec::new();
+    if let (Some(h), Some(h0)) = (part.height, part.model_height) {
+        let s = h / h0;
+        if (s - 1.0).abs() > 1e-9 {
+            let n = scale_lengths(&mut gen_text, s)?;
+            notes.push(format!("segment lengths scaled by height {h} m / model height {h0} m = {s:.6} ({n} values)"));
+            changes.push(Change {
+                model: "GEN".into(),
+                target: "model".into(),
+                parameter: "length_scale".into(),
+                old: 1.0,
+                new: s,
+                exam_field: Some("participant.height".into()),
+                exam_value: Some(h),
+            });
+        }
+    } else if part.height.is_some() {
+        notes.push("height given without model_height: segment lengths taken as scaled".into());
+    }
     if let Some(mass) = part.mass {
         let edits = scale_to_mass(&mut gen_text, &src, mass)?;
         if edits.is_empty() {

@@ -1,22 +1,20 @@
 //! The reference model GEN (seed, "Reference model", eq. 4). The participant's
 //! model is taken as already scaled to the participant's anthropometry
-//! (OpenSim Scale Tool) unless the participant file gives a `mass` that
-//! differs from the model's (by more than [`MASS_TOLERANCE`]); then the model
-//! is scaled to that mass with the rules below (ratio r = M_subject/M_model):
+//! (OpenSim Scale Tool) unless the participant file says otherwise:
 //!
-//! - body masses × r, inertias × r (segment lengths unchanged);
-//! - max isometric forces × r^(2/3) (eq. 4; OpenSim's Scale Tool leaves them);
-//! - SmoothSphereHalfSpaceForce stiffness × r: with unchanged sphere radii
-//!   the Hertz force is linear in the stiffness, so the static indentation
-//!   under body weight stays the same; dissipation and friction unchanged;
-//! - passive joint stiffness and damping in the file (SpringGeneralizedForce
-//!   stiffness/viscosity, CoordinateLimitForce stiffnesses/damping) × r:
-//!   passive torques are kept in proportion to the gravitational torques
-//!   M·g·L at unchanged segment lengths L.
+//! - `mass` differing from the model's (by more than [`MASS_TOLERANCE`]):
+//!   [`scale_to_mass`] with r = M_subject/M_model — body masses and inertias
+//!   × r; max isometric forces × r^(2/3) (eq. 4; OpenSim's Scale Tool leaves
+//!   them); SmoothSphereHalfSpaceForce stiffness × r (the Hertz force is
+//!   linear in the stiffness: same static indentation under body weight;
+//!   dissipation and friction unchanged); passive joint stiffness and damping
+//!   in the file (SpringGeneralizedForce, CoordinateLimitForce) × r (passive
+//!   torques in proportion to the gravitational torques M·g·L).
+//! - `height` and `model_height` (the generic model's height) given:
+//!   [`scale_lengths`] by s = height/model_height, uniformly for all
+//!   segments (rules in its doc).
 //!
-//! Segment lengths are not scaled here (scale geometry with OpenSim's Scale
-//! Tool and pass the scaled model); PredSim's limit torques, which are not
-//! part of the .osim, are not scaled either.
+//! PredSim's limit torques, which are not part of the .osim, are not scaled.
 
 use crate::error::PersonalizeError;
 use crate::osim_edit::OsimText;
@@ -65,4 +63,95 @@ pub fn scale_to_mass(text: &mut OsimText, model: &Model, subject_mass: f64) -> R
         }
     }
     Ok(edits)
+}
+
+/// Function classes whose output is multiplied by scaling the listed property.
+const FUNCTION_OUTPUT: &[(&str, &str)] = &[
+    ("Constant", "value"),
+    ("LinearFunction", "coefficients"),
+    ("PolynomialFunction", "coefficients"),
+    ("SimmSpline", "y"),
+    ("NaturalCubicSpline", "y"),
+    ("GCVSpline", "y"),
+    ("PiecewiseLinearFunction", "y"),
+    ("PiecewiseConstantFunction", "y"),
+    ("MultiplierFunction", "scale"),
+];
+
+/// Which values a uniform length scaling multiplies by `s` (model frames
+/// all scale alike, so every position, length and radius in a body frame).
+fn length_property(path: &[(&str, Option<&str>)]) -> bool {
+    let n = path.len();
+    let tag = path[n - 1].0;
+    let parent = if n >= 2 { path[n - 2].0 } else { "" };
+    // Outputs of functions driving translations: CustomJoint translation
+    // axes and MovingPathPoint locations; the outermost function only.
+    for (i, (t, name)) in path.iter().enumerate() {
+        let driving = (*t == "TransformAxis" && name.is_some_and(|x| x.starts_with("translation")))
+            || (["x_location", "y_location", "z_location"].contains(t) && i >= 1 && path[i - 1].0 == "MovingPathPoint");
+        if driving {
+            return n == i + 3 && FUNCTION_OUTPUT.contains(&(path[i + 1].0, tag));
+        }
+    }
+    matches!(
+        (parent, tag),
+        ("PathPoint" | "ConditionalPathPoint" | "MovingPathPoint" | "Marker" | "ContactSphere", "location")
+            | ("ContactSphere", "radius")
+            | ("Body", "mass_center")
+            | ("PhysicalOffsetFrame", "translation")
+            | ("WrapCylinder" | "WrapSphere" | "WrapEllipsoid" | "WrapTorus", "translation")
+            | ("WrapCylinder" | "WrapSphere", "radius")
+            | ("WrapCylinder", "length")
+            | ("WrapEllipsoid", "dimensions")
+            | ("WrapTorus", "inner_radius" | "outer_radius")
+            | ("PointActuator", "point")
+            | ("Mesh", "scale_factors")
+            | (_, "optimal_fiber_length" | "tendon_slack_length")
+    )
+}
+
+/// Scale all segment lengths uniformly by `s` (height ratio) in a 4.x model:
+/// positions of joint frames, path points (incl. the outputs of
+/// MovingPathPoint and CustomJoint translation functions), wrap objects,
+/// markers, contact spheres (location and radius), mass centres, visual
+/// mesh scales, and optimal fiber / tendon slack lengths (the MTU length
+/// scales by `s`, so both keep their share of it, as OpenSim's Scale Tool
+/// does). Inertias × s², smooth-sphere stiffness × 1/s² (same relative
+/// indentation under weight: F ∝ E·√R·δ^{3/2} ∝ E·s²), passive joint
+/// stiffness and damping × s (torque ∝ M·g·L). Combine with
+/// [`scale_to_mass`] for the mass ratio. Returns the number of values changed.
+pub fn scale_lengths(text: &mut OsimText, s: f64) -> Result<usize, PersonalizeError> {
+    let version: u32 = text
+        .text
+        .split("Version=\"")
+        .nth(1)
+        .and_then(|t| t.split('"').next())
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| PersonalizeError::new(text.file.clone(), "OpenSimDocument", "no Version attribute"))?;
+    if version < 40000 {
+        return Err(PersonalizeError::new(
+            text.file.clone(),
+            "OpenSimDocument",
+            format!("length scaling needs an OpenSim 4.x model (Version {version}); open and save it in OpenSim 4 first"),
+        ));
+    }
+    text.scale_where(|path| {
+        let n = path.len();
+        let (tag, parent) = (path[n - 1].0, if n >= 2 { path[n - 2].0 } else { "" });
+        if length_property(path) {
+            Some(s)
+        } else if (parent, tag) == ("Body", "inertia") {
+            Some(s * s)
+        } else if (parent, tag) == ("SmoothSphereHalfSpaceForce", "stiffness") {
+            Some(1.0 / (s * s))
+        } else if matches!(
+            (parent, tag),
+            ("SpringGeneralizedForce", "stiffness" | "viscosity")
+                | ("CoordinateLimitForce", "upper_stiffness" | "lower_stiffness" | "damping")
+        ) {
+            Some(s)
+        } else {
+            None
+        }
+    })
 }

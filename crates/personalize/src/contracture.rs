@@ -23,10 +23,11 @@
 //!   flexion Δθ_hip (it stops hip extension there), knee and ankle at 0;
 //! - knee extension deficit (`pROM_Knext`, knee angle): the upper onset of
 //!   the knee limit torque moves to the measured angle − 2°;
-//! - plantarflexion deficit (`pROM_Anklepf`, ankle angle, negative =
-//!   plantarflexion): 'discrete' (plantarflexion below the typical range)
-//!   → lower onset of the ankle limit torque at 25° plantarflexion,
-//!   'severe' (below `plantarflexion_severe`) → at 0°.
+//! - plantarflexion deficit, graded (`pf_deficit`: none/discrete/severe) or
+//!   from the maximal plantarflexion (`pROM_Anklepf`, ankle angle, negative =
+//!   plantarflexion: 'discrete' below the typical range, 'severe' below
+//!   `plantarflexion_severe`): lower onset of the ankle limit torque at 25°
+//!   plantarflexion ('discrete') or 0° ('severe').
 //!
 //! Angles in the exam are joint angles of the model's convention, degrees:
 //! ankle dorsiflexion positive, knee flexion negative (the BCN sheets write
@@ -227,8 +228,22 @@ pub fn estimate(
         } else {
             out.notes.push(format!("prom_knext_{side}: not measured, knee limit torque not personalized"));
         }
-        // Plantarflexion deficit → ankle lower limit onset.
-        if let Some(f) = field(exam, &format!("prom_anklepf_{side}")) {
+        // Plantarflexion deficit → ankle lower limit onset: the graded field
+        // if given, else from the measured maximal plantarflexion.
+        if let Some(f) = field(exam, &format!("pf_deficit_{side}")) {
+            let onset = [None, Some(PF_ONSET_DISCRETE_DEG), Some(PF_ONSET_SEVERE_DEG)][f.exam_value as usize];
+            match (onset, p.limits[ankle].as_mut()) {
+                (None, _) => out.notes.push(format!("{}: none, ankle limit torque not personalized", f.exam_field)),
+                (Some(o), Some(l)) => {
+                    l.lower = deg(o);
+                    out.limits[ankle] = Some((l.lower, l.upper));
+                    out.limit_source[ankle].0 = Some(f);
+                }
+                (Some(_), None) => {
+                    out.notes.push(format!("{}: {} has no PredSim limit torque, not personalized", f.exam_field, cname(ankle)))
+                }
+            }
+        } else if let Some(f) = field(exam, &format!("prom_anklepf_{side}")) {
             if f.exam_value > 20.0 {
                 return Err(bad(
                     &f,

@@ -6,7 +6,8 @@
 //! `pROM_Ankledf 0_L` → `prom_poplbi_r`, `prom_ankledf0_l`. Values: manual
 //! muscle testing (`strength_*`) integer 0–5; selectivity (`selective_*`)
 //! 0–2 (half points allowed); passive ranges of motion (`prom_*`) in degrees within ±180; the slow
-//! Duncan-Ely score (`duncan_ely_*`) 0–2. An empty cell, `NA`, `N/A`, `-`
+//! Duncan-Ely score (`duncan_ely_*`) 0–2; the plantarflexion deficit
+//! (`pf_deficit_*`) `none`/`discrete`/`severe` (or 0/1/2). An empty cell, `NA`, `N/A`, `-`
 //! or `NaN` means "not measured" (not personalized). Anything else that is
 //! not a number, or out of range, is an error naming the file and field.
 
@@ -45,6 +46,8 @@ pub enum FieldKind {
     RangeOfMotion,
     /// Slow Duncan-Ely score 0–2.
     DuncanEly,
+    /// Plantarflexion deficit: 0 none, 1 'discrete', 2 'severe'.
+    PlantarflexionDeficit,
     /// Anything else (kept as read, not used).
     Other,
 }
@@ -70,7 +73,10 @@ pub struct ClinicalExam {
 pub fn canonical(name: &str) -> String {
     let s: String = name.chars().filter(|c| !c.is_whitespace()).collect::<String>().to_ascii_lowercase();
     let s = s.replace("p_rom", "prom");
-    s.replace("duncanely", "duncan_ely").replace("duncan-ely", "duncan_ely")
+    s.replace("duncanely", "duncan_ely")
+        .replace("duncan-ely", "duncan_ely")
+        .replace("pfdeficit", "pf_deficit")
+        .replace("pf-deficit", "pf_deficit")
 }
 
 fn kind_of(canon: &str) -> FieldKind {
@@ -82,6 +88,8 @@ fn kind_of(canon: &str) -> FieldKind {
         FieldKind::RangeOfMotion
     } else if canon.starts_with("duncan_ely") || canon.starts_with("ely_") {
         FieldKind::DuncanEly
+    } else if canon.starts_with("pf_deficit") {
+        FieldKind::PlantarflexionDeficit
     } else {
         FieldKind::Other
     }
@@ -104,6 +112,13 @@ impl ClinicalExam {
             None
         } else if kind == FieldKind::Other {
             text.trim().parse::<f64>().ok()
+        } else if kind == FieldKind::PlantarflexionDeficit {
+            match text.trim().to_ascii_lowercase().as_str() {
+                "none" | "0" => Some(0.0),
+                "discrete" | "1" => Some(1.0),
+                "severe" | "2" => Some(2.0),
+                other => return Err(err(format!("plantarflexion deficit must be none, discrete or severe (0, 1, 2), found '{other}'"))),
+            }
         } else {
             let v: f64 = text.trim().parse().map_err(|_| err(format!("expected a number, found '{}'", text.trim())))?;
             if !v.is_finite() {
@@ -115,7 +130,7 @@ impl ClinicalExam {
                 FieldKind::Selectivity => (0.0, 2.0, false, "selectivity score"),
                 FieldKind::DuncanEly => (0.0, 2.0, true, "Duncan-Ely score"),
                 FieldKind::RangeOfMotion => (-180.0, 180.0, false, "range of motion (degrees)"),
-                FieldKind::Other => unreachable!("handled above"),
+                FieldKind::Other | FieldKind::PlantarflexionDeficit => unreachable!("handled above"),
             };
             if v < lo || v > hi || (integer && v.fract() != 0.0) {
                 return Err(err(format!("{what} must be {} in [{lo}, {hi}], found {v}", if integer { "an integer" } else { "a number" })));

@@ -44,6 +44,8 @@ fn malformed_participant_files_name_the_field() {
         (format!("[participant]\n{base}mass = -3\n"), vec!["participant.mass", "positive"]),
         (format!("[participant]\n{base}mass = 900\n"), vec!["participant.mass", "[1, 300]"]),
         (format!("[participant]\n{base}height = \"tall\"\n"), vec!["participant.height", "expected a number"]),
+        (format!("[participant]\n{base}model_height = 1.7\n"), vec!["participant.model_height", "without the participant's height"]),
+        (format!("[participant]\n{base}height = 1.2\nmodel_height = 17\n"), vec!["participant.model_height", "[0.3, 2.5]"]),
         (format!("[participant]\n{}", base.replace("speed = 1.0", "speed = nan")), vec!["participant.speed", "positive"]),
         (format!("[participant]\n{}", base.replace("speed = 1.0\n", "")), vec!["participant.speed", "missing"]),
         (format!("[participant]\n{base}gait = [\"t1.mot\", 3]\n"), vec!["participant.gait[1]", "file name"]),

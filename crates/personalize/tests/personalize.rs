@@ -359,6 +359,7 @@ fn exam_errors_reach_the_caller() {
         ("[exam]\npROM_Knext_L = 20\n", vec!["pROM_Knext_L", "knee angle"]),
         ("[exam]\nstrength_Knfl_L = 7\n", vec!["strength_Knfl_L", "[0, 5]"]),
         ("[exam]\npROM_Anklepf_R = 40\n", vec!["pROM_Anklepf_R", "plantarflexion negative", "40"]),
+        ("[exam]\nPF_deficit_L = \"mild\"\n", vec!["PF_deficit_L", "none, discrete or severe", "mild"]),
         ("[exam]\nDuncan_Ely_R = 3\n", vec!["Duncan_Ely_R", "[0, 2]"]),
         ("[exam]\npROM_Ankledf90_R = \"stiff\"\n", vec!["pROM_Ankledf90_R", "expected a number"]),
     ] {
@@ -371,4 +372,20 @@ fn exam_errors_reach_the_caller() {
             assert!(e.contains(w), "'{w}' not in {e}");
         }
     }
+}
+
+#[test]
+fn graded_plantarflexion_deficit() {
+    let Some(model) = bcn_model("graded_plantarflexion_deficit") else { return };
+    let dir = tmp("pfgrade");
+    std::fs::write(dir.join("e.csv"), "PF_deficit_R,severe\nPF deficit_L,discrete\npROM_Anklepf_L,-50\n").unwrap();
+    let p = dir.join("p.toml");
+    std::fs::write(&p, format!("[participant]\nid = \"E\"\nmodel = \"{}\"\nspeed = 1\nexam = \"e.csv\"\n", model.display())).unwrap();
+    let pz = personalize(&read_participant(&p).unwrap(), &Options::default()).unwrap();
+    let c = &variant(&pz, "C").params;
+    let ci = |n: &str| pz.gen.coordinate(n).unwrap();
+    assert_eq!(c.limits[ci("ankle_angle_r")].unwrap().lower, 0.0);
+    assert_eq!(c.limits[ci("ankle_angle_l")].unwrap().lower, (-25f64).to_radians(), "graded field wins over the angle");
+    let ch = pz.changes.iter().find(|x| x.model == "C" && x.target == "ankle_angle_r").unwrap();
+    assert_eq!((ch.exam_field.as_deref(), ch.exam_value), (Some("PF_deficit_R"), Some(2.0)));
 }

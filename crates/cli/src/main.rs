@@ -19,7 +19,7 @@ USAGE:
                             [--range NAME=LO:HI,...] [--json]
   predgait simulate [--model MODEL.osim] [--config SIM.toml] [--speed M_PER_S]
                     [--guess quasi-random|FILE.mot] [--mesh N] [--max-iter K] --out DIR
-  predgait personalize PARTICIPANT.toml --out DIR
+  predgait personalize PARTICIPANT.toml --out DIR [--tables TABLES.toml]
   predgait stats spm-paired --a A.csv --b B.csv [--alpha 0.05] [--one-tailed] [--json]
   predgait stats shapley --values V.json [--json]
   predgait --help | --version

@@ -42,6 +42,12 @@ fn bad_invocations() {
     let (code, _, err) = run(&["personalize", "p.toml"]);
     assert_eq!(code, 2);
     assert!(err.contains("--out"), "{err}");
+    let part = root().join("fixtures/personalize/participant.toml");
+    if root().join("../shared/models/cp/BCN_CP1_PredSim.osim").exists() {
+        let (code, _, err) = run(&["personalize", part.to_str().unwrap(), "--out", "/tmp/x", "--tables", "/nonexistent/t.toml"]);
+        assert_eq!(code, 2);
+        assert!(err.contains("/nonexistent/t.toml") && err.contains("cannot read"), "{err}");
+    }
     let (code, _, err) = run(&["personalize", "/nonexistent/p.toml", "--out", "/tmp/x"]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/p.toml") && err.contains("cannot read"), "{err}");

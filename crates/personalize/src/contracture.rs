@@ -87,23 +87,24 @@ pub const TYPICAL_RANGES: TypicalRanges = TypicalRanges {
 /// 92-muscle family and the 2D gait1018/BCN models; overridable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContractureMuscles {
-    pub soleus: Vec<&'static str>,
-    pub gastrocnemii: Vec<&'static str>,
+    pub soleus: Vec<String>,
+    pub gastrocnemii: Vec<String>,
     /// The seed's knee flexors: biceps femoris long head, semimembranosus,
     /// semitendinosus, gracilis, sartorius (2D: hamstrings).
-    pub knee_flexors: Vec<&'static str>,
-    pub rectus_femoris: Vec<&'static str>,
-    pub iliopsoas: Vec<&'static str>,
+    pub knee_flexors: Vec<String>,
+    pub rectus_femoris: Vec<String>,
+    pub iliopsoas: Vec<String>,
 }
 
 impl Default for ContractureMuscles {
     fn default() -> Self {
+        let v = |x: &[&str]| x.iter().map(|s| s.to_string()).collect();
         ContractureMuscles {
-            soleus: vec!["soleus"],
-            gastrocnemii: vec!["med_gas", "lat_gas", "gastroc"],
-            knee_flexors: vec!["bifemlh", "semimem", "semiten", "grac", "sar", "hamstrings"],
-            rectus_femoris: vec!["rect_fem"],
-            iliopsoas: vec!["iliacus", "psoas", "iliopsoas"],
+            soleus: v(&["soleus"]),
+            gastrocnemii: v(&["med_gas", "lat_gas", "gastroc"]),
+            knee_flexors: v(&["bifemlh", "semimem", "semiten", "grac", "sar", "hamstrings"]),
+            rectus_femoris: v(&["rect_fem"]),
+            iliopsoas: v(&["iliacus", "psoas", "iliopsoas"]),
         }
     }
 }
@@ -398,12 +399,12 @@ fn bilateral_posture(model: &Model, side: &str, knee_deg: f64) -> Result<Vec<(St
 /// Eq. 6: increase of hip flexion (rad) from the popliteal angles (degrees),
 /// with the moment arms of the bi-articular knee flexors (those spanning the
 /// hip and the knee) at the bilateral-popliteal posture.
-pub fn hip_flexion_increase(
+pub fn hip_flexion_increase<S: AsRef<str>>(
     model: &Model,
     side: &str,
     theta_bi: f64,
     theta_uni: f64,
-    knee_flexors: &[&str],
+    knee_flexors: &[S],
 ) -> Result<f64, PersonalizeError> {
     let (Some(hip), Some(knee)) = (coordinate_of(model, "hip_flexion", side), coordinate_of(model, "knee_angle", side)) else {
         return Err(PersonalizeError::new(model.name.clone(), format!("hip_flexion_{side}"), "eq. 6 needs hip_flexion and knee_angle"));

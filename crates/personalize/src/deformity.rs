@@ -44,10 +44,10 @@ pub const MMT_POSTURES: &[MmtPosture] = &[
 /// coordinate or the group's muscles.
 pub fn max_group_torque(model: &Model, params: &ParamSet, group: &MuscleGroup, side: &str) -> Result<Option<f64>, PersonalizeError> {
     let Some(mp) = MMT_POSTURES.iter().find(|p| p.group == group.name) else {
-        return Err(PersonalizeError::new(model.name.clone(), group.name, "no MMT posture for this muscle group"));
+        return Err(PersonalizeError::new(model.name.clone(), group.name.clone(), "no MMT posture for this muscle group"));
     };
     let Some(c) = coordinate_of(model, mp.coordinate, side) else { return Ok(None) };
-    let which = muscles_of(model, group.muscles, side);
+    let which = muscles_of(model, &group.muscles, side);
     if which.is_empty() {
         return Ok(None);
     }

@@ -16,6 +16,7 @@ pub mod output;
 pub mod participant;
 pub mod pipeline;
 pub mod scaling;
+pub mod tables;
 pub mod torque;
 pub mod weakness;
 
@@ -23,4 +24,5 @@ pub use error::PersonalizeError;
 pub use exam::{read_exam, ClinicalExam, ExamError, ExamField, FieldKind};
 pub use participant::{read_participant, Participant};
 pub use pipeline::{personalize, Change, Options, Personalization, Variant, VARIANTS};
-pub use weakness::{mmt_scale_factor, weakness_factors, MuscleGroup, Weakness, MUSCLE_GROUPS};
+pub use tables::read_tables;
+pub use weakness::{mmt_scale_factor, seed_muscle_groups, weakness_factors, MuscleGroup, Weakness, SEED_GROUPS};

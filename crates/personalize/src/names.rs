@@ -21,11 +21,11 @@ pub fn other_side(side: &str) -> &'static str {
 }
 
 /// Indices of the model's muscles of side `side` whose stem is in `stems`.
-pub fn muscles_of(model: &Model, stems: &[&str], side: &str) -> Vec<usize> {
+pub fn muscles_of<S: AsRef<str>>(model: &Model, stems: &[S], side: &str) -> Vec<usize> {
     (0..model.muscles.len())
         .filter(|&m| {
             let (stem, s) = split_side(&model.muscles[m].name);
-            s == side && stems.contains(&stem)
+            s == side && stems.iter().any(|x| x.as_ref() == stem)
         })
         .collect()
 }

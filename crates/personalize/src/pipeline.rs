@@ -24,7 +24,7 @@ use crate::osim_edit::OsimText;
 use crate::participant::Participant;
 use crate::scaling::{scale_lengths, scale_to_mass};
 use crate::torque::ParamSet;
-use crate::weakness::{weakness_factors, MuscleGroup, Weakness, MUSCLE_GROUPS};
+use crate::weakness::{seed_muscle_groups, weakness_factors, MuscleGroup, Weakness};
 use predgait_model::Model;
 
 /// The eight models, in the seed's order.
@@ -40,7 +40,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { groups: MUSCLE_GROUPS.to_vec(), typical: contracture::TYPICAL_RANGES, contracture_muscles: ContractureMuscles::default() }
+        Options { groups: seed_muscle_groups(), typical: contracture::TYPICAL_RANGES, contracture_muscles: ContractureMuscles::default() }
     }
 }
 

@@ -18,86 +18,55 @@ pub fn mmt_scale_factor(score: u8, plantar_flexor: bool) -> Option<f64> {
     Some(SCALE_BY_SCORE[step.min(SCALE_BY_SCORE.len() - 1)])
 }
 
-/// A muscle group of the seed, the exam field(s) that grade it (first
-/// present wins) and the muscle-name stems (side suffix removed) it holds,
-/// for the gait2392/PredSim 92-muscle family and the 2D gait1018/BCN models.
-#[derive(Debug, Clone)]
+/// A muscle group: the exam field(s) that grade it (first measured wins,
+/// side suffix added) and the muscle-name stems (side suffix removed) it holds.
+#[derive(Debug, Clone, PartialEq)]
 pub struct MuscleGroup {
-    pub name: &'static str,
-    pub exam_fields: &'static [&'static str],
-    pub muscles: &'static [&'static str],
+    pub name: String,
+    pub exam_fields: Vec<String>,
+    pub muscles: Vec<String>,
     pub plantar_flexor: bool,
 }
 
-/// The seed's groups (overridable: pass your own table to [`weakness_factors`]).
-pub const MUSCLE_GROUPS: &[MuscleGroup] = &[
-    MuscleGroup {
-        name: "hip abductors",
-        exam_fields: &["strength_hpabd"],
-        muscles: &["glut_med1", "glut_med2", "glut_med3", "glut_min1", "glut_min2", "glut_min3", "tfl", "peri", "piri"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "hip adductors",
-        exam_fields: &["strength_hpadd"],
-        muscles: &["add_long", "add_brev", "add_mag1", "add_mag2", "add_mag3", "pect"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "hip flexors",
-        exam_fields: &["strength_hpfl"],
-        muscles: &["iliacus", "psoas", "iliopsoas"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "hip extensors",
-        exam_fields: &["strength_hpext"],
-        muscles: &["glut_max1", "glut_max2", "glut_max3", "glut_max", "bifemlh"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "knee flexors",
-        exam_fields: &["strength_knfl"],
-        muscles: &["semimem", "semiten", "bifemsh", "grac", "sar", "hamstrings"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "knee extensors",
-        exam_fields: &["strength_knext"],
-        muscles: &["rect_fem", "vas_med", "vas_int", "vas_lat", "vasti"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "ankle plantar flexors",
-        exam_fields: &["strength_anklepf"],
-        muscles: &["med_gas", "lat_gas", "soleus", "gastroc"],
-        plantar_flexor: true,
-    },
-    MuscleGroup {
-        name: "ankle dorsiflexors",
-        exam_fields: &["strength_ankledf90", "strength_ankledf0", "strength_ankledf"],
-        muscles: &["tib_ant", "ext_dig", "ext_hal"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "ankle evertors",
-        exam_fields: &["strength_ankleev"],
-        muscles: &["per_brev", "per_long", "per_tert"],
-        plantar_flexor: false,
-    },
-    MuscleGroup {
-        name: "ankle invertors",
-        exam_fields: &["strength_ankleinv"],
-        muscles: &["flex_dig", "flex_hal", "tib_post"],
-        plantar_flexor: false,
-    },
+/// The seed's groups as (name, exam fields, muscle stems, plantar flexor),
+/// for the gait2392/PredSim 92-muscle family and the 2D gait1018/BCN models.
+pub const SEED_GROUPS: &[(&str, &[&str], &[&str], bool)] = &[
+    (
+        "hip abductors",
+        &["strength_hpabd"],
+        &["glut_med1", "glut_med2", "glut_med3", "glut_min1", "glut_min2", "glut_min3", "tfl", "peri", "piri"],
+        false,
+    ),
+    ("hip adductors", &["strength_hpadd"], &["add_long", "add_brev", "add_mag1", "add_mag2", "add_mag3", "pect"], false),
+    ("hip flexors", &["strength_hpfl"], &["iliacus", "psoas", "iliopsoas"], false),
+    ("hip extensors", &["strength_hpext"], &["glut_max1", "glut_max2", "glut_max3", "glut_max", "bifemlh"], false),
+    ("knee flexors", &["strength_knfl"], &["semimem", "semiten", "bifemsh", "grac", "sar", "hamstrings"], false),
+    ("knee extensors", &["strength_knext"], &["rect_fem", "vas_med", "vas_int", "vas_lat", "vasti"], false),
+    ("ankle plantar flexors", &["strength_anklepf"], &["med_gas", "lat_gas", "soleus", "gastroc"], true),
+    ("ankle dorsiflexors", &["strength_ankledf90", "strength_ankledf0", "strength_ankledf"], &["tib_ant", "ext_dig", "ext_hal"], false),
+    ("ankle evertors", &["strength_ankleev"], &["per_brev", "per_long", "per_tert"], false),
+    ("ankle invertors", &["strength_ankleinv"], &["flex_dig", "flex_hal", "tib_post"], false),
 ];
+
+/// The seed's groups (overridable: pass your own table to [`weakness_factors`],
+/// or read one with [`crate::tables::read_tables`]).
+pub fn seed_muscle_groups() -> Vec<MuscleGroup> {
+    SEED_GROUPS
+        .iter()
+        .map(|(name, fields, muscles, pf)| MuscleGroup {
+            name: name.to_string(),
+            exam_fields: fields.iter().map(|f| f.to_string()).collect(),
+            muscles: muscles.iter().map(|m| m.to_string()).collect(),
+            plantar_flexor: *pf,
+        })
+        .collect()
+}
 
 /// The weakness of one muscle and where it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weakness {
     pub muscle: String,
-    pub group: &'static str,
+    pub group: String,
     /// Exam field (as written) and score; None when not measured.
     pub exam_field: Option<String>,
     pub score: Option<f64>,
@@ -115,7 +84,7 @@ pub fn weakness_factors(exam: &ClinicalExam, muscles: &[&str], groups: &[MuscleG
             (_, Some(s)) => (s, "l"),
             _ => (m, ""),
         };
-        let Some(g) = groups.iter().find(|g| g.muscles.contains(&stem)) else { continue };
+        let Some(g) = groups.iter().find(|g| g.muscles.iter().any(|x| x == stem)) else { continue };
         // The first field with a value, else the first present (not measured).
         let present: Vec<String> = g.exam_fields.iter().map(|f| format!("{f}_{side}")).filter(|f| exam.fields.contains_key(f)).collect();
         let field = present.iter().find(|f| exam.fields[*f].value.is_some()).or(present.first()).cloned();
@@ -124,7 +93,7 @@ pub fn weakness_factors(exam: &ClinicalExam, muscles: &[&str], groups: &[MuscleG
             None => (None, None),
         };
         let factor = score.and_then(|s| mmt_scale_factor(s as u8, g.plantar_flexor)).unwrap_or(1.0);
-        out.push(Weakness { muscle: m.to_string(), group: g.name, exam_field, score, factor });
+        out.push(Weakness { muscle: m.to_string(), group: g.name.clone(), exam_field, score, factor });
     }
     out
 }

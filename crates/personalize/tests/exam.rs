@@ -24,7 +24,7 @@ fn bcn_cp1_sheet() {
     assert!(e.fields.contains_key("prom_poplbi_r"), "p_ROM_Poplbi_R");
     assert!(e.fields.contains_key("prom_ankledf0_l"), "pROM_Ankledf 0_L");
     let muscles = ["hamstrings_r", "glut_max_r", "iliopsoas_r", "soleus_r", "gastroc_l", "tib_ant_l", "vasti_r"];
-    let w = weakness_factors(&e, &muscles, MUSCLE_GROUPS);
+    let w = weakness_factors(&e, &muscles, &seed_muscle_groups());
     assert_eq!(w.len(), muscles.len());
     for x in &w {
         if let Some(s) = x.score {
@@ -42,8 +42,11 @@ fn constructed_exam_known_answers() {
         "strength_Hpext_R,5\nstrength_Hpfl_L,3\nStrength_AnklePF_R,3\nstrength_Anklepf_L,0\nstrength_Knext_R,\npROM_Poplbi_R,-45\nselective_Knfl_L,2\nnotes,walks with orthoses\n",
     );
     let e = read_exam(&p).unwrap();
-    let w =
-        weakness_factors(&e, &["glut_max1_r", "iliacus_l", "soleus_r", "med_gas_l", "vas_lat_r", "tib_ant_r", "unknown_r"], MUSCLE_GROUPS);
+    let w = weakness_factors(
+        &e,
+        &["glut_max1_r", "iliacus_l", "soleus_r", "med_gas_l", "vas_lat_r", "tib_ant_r", "unknown_r"],
+        &seed_muscle_groups(),
+    );
     let f = |m: &str| w.iter().find(|x| x.muscle == m).unwrap().factor;
     assert_eq!(f("glut_max1_r"), 0.7);
     assert_eq!(f("iliacus_l"), 0.3);

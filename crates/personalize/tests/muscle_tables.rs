@@ -60,8 +60,8 @@ const FAMILY_92: &[&str] = &[
 const UNGROUPED: &[&str] = &["quad_fem", "gem", "ercspn", "intobl", "extobl"];
 const BCN_2D: &[&str] = &["hamstrings", "bifemsh", "glut_max", "iliopsoas", "rect_fem", "vasti", "gastroc", "soleus", "tib_ant"];
 
-fn group_of(stem: &str) -> Vec<&'static str> {
-    MUSCLE_GROUPS.iter().filter(|g| g.muscles.contains(&stem)).map(|g| g.name).collect()
+fn group_of(stem: &str) -> Vec<String> {
+    seed_muscle_groups().into_iter().filter(|g| g.muscles.iter().any(|m| m == stem)).map(|g| g.name).collect()
 }
 
 #[test]
@@ -95,21 +95,50 @@ fn every_muscle_has_one_seed_group() {
     // Contracture rules name muscles of the same tables.
     let c = ContractureMuscles::default();
     for m in c.soleus.iter().chain(&c.gastrocnemii).chain(&c.knee_flexors).chain(&c.rectus_femoris).chain(&c.iliopsoas) {
-        assert!(FAMILY_92.contains(m) || BCN_2D.contains(m), "{m}");
+        assert!(FAMILY_92.contains(&m.as_str()) || BCN_2D.contains(&m.as_str()), "{m}");
     }
 }
 
 #[test]
-fn overridden_group_table() {
+fn overridden_tables_from_toml() {
     let dir = std::env::temp_dir().join(format!("predgait-tables-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("e.csv");
     std::fs::write(&p, "strength_Knfl_R,2\n").unwrap();
     let exam = read_exam(&p).unwrap();
-    let mine = [MuscleGroup { name: "knee flexors", exam_fields: &["strength_knfl"], muscles: &["my_hamstring"], plantar_flexor: false }];
-    let w = weakness_factors(&exam, &["my_hamstring_r", "semimem_r"], &mine);
-    assert_eq!(w.len(), 1);
+    let t = dir.join("t.toml");
+    std::fs::write(
+        &t,
+        "[[muscle_group]]\nname = \"knee flexors\"\nexam_fields = [\"strength_Knfl\"]\nmuscles = [\"my_hamstring\"]\n\n[contracture_muscles]\nsoleus = [\"my_soleus\"]\n",
+    )
+    .unwrap();
+    let (groups, cm) = read_tables(&t, seed_muscle_groups(), ContractureMuscles::default()).unwrap();
+    let w = weakness_factors(&exam, &["my_hamstring_r", "semimem_r"], &groups);
+    assert_eq!(w.len(), 1, "the table replaces the seed's");
     assert_eq!((w[0].muscle.as_str(), w[0].factor), ("my_hamstring_r", 0.2));
+    assert_eq!(cm.soleus, ["my_soleus"]);
+    assert_eq!(cm.gastrocnemii, ContractureMuscles::default().gastrocnemii, "lists not given stay");
+    for (text, words) in [
+        (
+            "[[muscle_group]]\nname = \"toe flexors\"\nexam_fields = [\"a\"]\nmuscles = [\"b\"]\n",
+            vec!["muscle_group[0].name", "unknown group"],
+        ),
+        ("[[muscle_group]]\nname = \"knee flexors\"\nexam_fields = [\"a\"]\n", vec!["muscle_group[0].muscles", "array of strings"]),
+        ("[[muscle_group]]\nname = \"knee flexors\"\nexam_fields = []\nmuscles = [\"b\"]\n", vec!["muscle_group[0].exam_fields", "empty"]),
+        (
+            "[[muscle_group]]\nname = \"knee flexors\"\nexam_fields = [\"a\"]\nmuscles = [\"b\"]\nside = 1\n",
+            vec!["muscle_group[0].side", "unknown key"],
+        ),
+        ("[contracture_muscles]\nhamstring = [\"x\"]\n", vec!["contracture_muscles.hamstring", "unknown key"]),
+        ("[other]\n", vec!["other", "unknown table"]),
+    ] {
+        std::fs::write(&t, text).unwrap();
+        let e = read_tables(&t, seed_muscle_groups(), ContractureMuscles::default()).unwrap_err().to_string();
+        assert!(e.contains("t.toml"), "{e}");
+        for w in words {
+            assert!(e.contains(w), "'{w}' not in {e}");
+        }
+    }
 }
 
 #[test]

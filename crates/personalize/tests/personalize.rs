@@ -143,8 +143,8 @@ fn opensim_torques_at_the_exam_postures() {
         let (m, p) = written(variant(&pz, key));
         for (gk, t) in fx["variants"][key]["t_max"].as_object().unwrap() {
             let (gname, side) = gk.split_once('/').unwrap();
-            let g = MUSCLE_GROUPS.iter().find(|g| g.name == gname).unwrap();
-            let ours = max_group_torque(&m, &p, g, side).unwrap().unwrap();
+            let g = seed_muscle_groups().into_iter().find(|g| g.name == gname).unwrap();
+            let ours = max_group_torque(&m, &p, &g, side).unwrap().unwrap();
             d_tmax = d_tmax.max((ours - t.as_f64().unwrap()).abs());
         }
     }

@@ -241,11 +241,8 @@ pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization
         let (w, c, g) = (name.contains('W'), name.contains('C'), name.contains('G') && name != "GEN");
         let (mut text, model, base, cont) =
             if g { (geo_text.clone(), geo_model, &geo_p, &contractures_geo) } else { (gen_text.clone(), &gen, &gen_p, &contractures_gen) };
-        let mut p = if c { with_contractures(base, cont) } else { base.clone() };
-        if w {
-            let wp = weak(&p, g && geo.is_some());
-            p = wp;
-        }
+        let p = if c { with_contractures(base, cont) } else { base.clone() };
+        let p = if w { weak(&p, g && geo.is_some()) } else { p };
         write_muscles(&mut text, model, &p)?;
         variants.push(Variant { name, osim: text, geo: g && geo.is_some(), params: p });
     }

@@ -3,6 +3,7 @@
 
 mod args;
 mod model_cmd;
+mod personalize_cmd;
 mod plot;
 mod simulate_cmd;
 mod stats_cmd;
@@ -22,6 +23,7 @@ USAGE:
                     [--jobs J] --out DIR
       several --guess (or a comma-separated list): each solved in DIR/guess-K/,
       the lowest-cost converged solution copied to DIR
+  predgait personalize PARTICIPANT.toml --out DIR [--tables TABLES.toml]
   predgait stats spm-paired --a A.csv --b B.csv [--alpha 0.05] [--one-tailed] [--json]
   predgait stats shapley --values V.json [--json]
   predgait --help | --version
@@ -55,6 +57,7 @@ fn run(argv: &[String]) -> Result<(), String> {
         Some("model") => model_cmd::run(&argv[1..]),
         Some("stats") => stats_cmd::run(&argv[1..]),
         Some("simulate") => simulate_cmd::run(&argv[1..]),
+        Some("personalize") => personalize_cmd::run(&argv[1..]),
         Some(other) => Err(format!("unknown command '{other}'\n\n{USAGE}")),
     }
 }

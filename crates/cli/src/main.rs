@@ -20,7 +20,7 @@ USAGE:
                             [--range NAME=LO:HI,...] [--json]
   predgait simulate [--model MODEL.osim] [--config SIM.toml] [--speed M_PER_S]
                     [--guess quasi-random|FILE.mot]... [--mesh N] [--max-iter K]
-                    [--jobs J] --out DIR
+                    [--jobs J] [--personalization P.json --variant V] --out DIR
       several --guess (or a comma-separated list): each solved in DIR/guess-K/,
       the lowest-cost converged solution copied to DIR
   predgait personalize PARTICIPANT.toml --out DIR [--tables TABLES.toml]

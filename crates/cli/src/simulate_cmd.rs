@@ -140,6 +140,52 @@ fn read_distances(v: &toml::Value, file: &str) -> Result<Vec<DistanceSpec>, Stri
         .collect()
 }
 
+/// A variant's parameters from `predgait personalize`'s personalization.json
+/// (contract: models.V.muscles.NAME.{active_force_scale, max_isometric_force,
+/// optimal_fiber_length, tendon_slack_length}, models.V.coordinates.NAME.
+/// {limit_torque_lower_onset, limit_torque_upper_onset}).
+fn read_personalization(path: &Path, variant: &str, s: &mut SimulationSettings) -> Result<(), String> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
+    let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{file}: invalid JSON: {e}"))?;
+    let models = doc.get("models").and_then(|m| m.as_object()).ok_or_else(|| format!("{file}: no \"models\" object"))?;
+    let m = models.get(variant).ok_or_else(|| {
+        format!("{file}: no model variant '{variant}' (has: {})", models.keys().cloned().collect::<Vec<_>>().join(", "))
+    })?;
+    let number = |v: &serde_json::Value, key: &str| -> Result<f64, String> {
+        v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| format!("{file}: models.{variant}.{key}: expected a finite number, found {v}"))
+    };
+    if let Some(muscles) = m.get("muscles") {
+        let muscles = muscles.as_object().ok_or_else(|| format!("{file}: models.{variant}.muscles: expected an object"))?;
+        for (name, p) in muscles {
+            let field = |k: &str| -> Result<Option<f64>, String> {
+                p.get(k).map(|v| number(v, &format!("muscles.{name}.{k}"))).transpose()
+            };
+            s.muscle_overrides.push(predgait_ocp::setup::MuscleOverride {
+                muscle: name.clone(),
+                active_force_scale: field("active_force_scale")?,
+                max_isometric_force: field("max_isometric_force")?,
+                optimal_fiber_length: field("optimal_fiber_length")?,
+                tendon_slack_length: field("tendon_slack_length")?,
+            });
+        }
+    }
+    if let Some(coords) = m.get("coordinates") {
+        let coords = coords.as_object().ok_or_else(|| format!("{file}: models.{variant}.coordinates: expected an object"))?;
+        for (name, c) in coords {
+            let field = |k: &str| -> Result<f64, String> {
+                number(c.get(k).ok_or_else(|| format!("{file}: models.{variant}.coordinates.{name}.{k}: missing"))?, &format!("coordinates.{name}.{k}"))
+            };
+            s.limit_torque_onsets.push(predgait_ocp::setup::LimitTorqueOnsets {
+                coordinate: name.clone(),
+                lower: field("limit_torque_lower_onset")?,
+                upper: field("limit_torque_upper_onset")?,
+            });
+        }
+    }
+    Ok(())
+}
+
 fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess: &str) -> String {
     let w = &s.weights;
     let mut out = format!(
@@ -185,7 +231,7 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
 }
 
 pub fn run(argv: &[String]) -> Result<(), String> {
-    let args = Args::parse(argv, &["model", "config", "speed", "guess", "mesh", "out", "max-iter", "jobs"], &["quiet"])?;
+    let args = Args::parse(argv, &["model", "config", "speed", "guess", "mesh", "out", "max-iter", "jobs", "personalization", "variant"], &["quiet"])?;
     let model_path = match args.option("model") {
         Some(p) => PathBuf::from(p),
         None => crate::model_cmd::default_model_path()?,
@@ -195,6 +241,12 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     let mut ip = IpoptSettings { tol: 1e-4, max_iter: 3000, mu_strategy: "adaptive".into() };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
+    }
+    match (args.option("personalization"), args.option("variant")) {
+        (Some(p), Some(v)) => read_personalization(Path::new(p), v, &mut s)?,
+        (Some(_), None) => return Err("--personalization needs --variant GEN|W|C|G|WC|WG|CG|WCG".into()),
+        (None, Some(_)) => return Err("--variant needs --personalization FILE".into()),
+        (None, None) => {}
     }
     if let Some(v) = args.option("speed") {
         s.speed = v

@@ -4,7 +4,7 @@
 
 use crate::point::{DistanceConstraint, PointDynamics};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
-use predgait_model::force_elements::ForceElements;
+use predgait_model::force_elements::{ForceElements, PassiveElement};
 use predgait_model::metabolics::{linear_fiber_length_dependence, MetabolicsSettings};
 use predgait_model::muscle_set::MuscleSet;
 use predgait_model::muscle_surrogate::{fit_model_surrogates, SurrogateOptions};
@@ -50,6 +50,26 @@ pub struct DistanceSpec {
     pub max: f64,
 }
 
+/// Muscle parameters that replace the model's (a personalized variant's
+/// personalization.json entry); None keeps the model's value.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MuscleOverride {
+    pub muscle: String,
+    /// Scale of the active fiber force (weakness, seed eq. 5).
+    pub active_force_scale: Option<f64>,
+    pub max_isometric_force: Option<f64>,
+    pub optimal_fiber_length: Option<f64>,
+    pub tendon_slack_length: Option<f64>,
+}
+
+/// Onsets (rad) of PredSim's exponential limit torque of one coordinate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitTorqueOnsets {
+    pub coordinate: String,
+    pub lower: f64,
+    pub upper: f64,
+}
+
 /// Settings of a predictive simulation.
 #[derive(Debug, Clone)]
 pub struct SimulationSettings {
@@ -64,6 +84,10 @@ pub struct SimulationSettings {
     /// every collocation point (PredSim keeps the feet, tibias and hands
     /// apart this way in 3D; none by default).
     pub distance_constraints: Vec<DistanceSpec>,
+    /// Personalized muscle parameters (by muscle name).
+    pub muscle_overrides: Vec<MuscleOverride>,
+    /// Personalized limit-torque onsets (by coordinate name).
+    pub limit_torque_onsets: Vec<LimitTorqueOnsets>,
     pub final_time_bounds: [f64; 2],
     pub activation_bounds: [f64; 2],
     /// Velocity bounds: ± factor × range of motion (rad/s, m/s).
@@ -102,6 +126,8 @@ impl Default for SimulationSettings {
             half_cycle: false,
             weights: CostWeights::default(),
             distance_constraints: Vec::new(),
+            muscle_overrides: Vec::new(),
+            limit_torque_onsets: Vec::new(),
             final_time_bounds: [0.1, 2.0],
             activation_bounds: [0.05, 1.0],
             velocity_bound_factor: 10.0,
@@ -211,6 +237,22 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         }
         muscles.activation[k].smoothing = s.activation_dynamics_smoothing;
     }
+    for o in &s.muscle_overrides {
+        let k = model.muscles.iter().position(|m| m.name == o.muscle).ok_or_else(|| format!("personalization: the model has no muscle '{}'", o.muscle))?;
+        let p = &mut muscles.params[k];
+        if let Some(v) = o.active_force_scale {
+            p.active_force_scale = v;
+        }
+        if let Some(v) = o.max_isometric_force {
+            p.max_isometric_force = v;
+        }
+        if let Some(v) = o.optimal_fiber_length {
+            p.optimal_fiber_length = v;
+        }
+        if let Some(v) = o.tendon_slack_length {
+            p.tendon_slack_length = v;
+        }
+    }
     let length_dependence = match s.metabolic_model {
         MetabolicModel::PredSim => {
             muscles.metabolics = MetabolicsSettings::predsim(s.metabolic_smoothing);
@@ -230,6 +272,16 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     forces.smooth_friction = Some(1e-4);
     if s.predsim_limit_torques {
         forces.add_predsim_limit_torques(&model, 0.0);
+    }
+    for o in &s.limit_torque_onsets {
+        let c = model.coordinates.iter().position(|c| c.name == o.coordinate).ok_or_else(|| format!("personalization: the model has no coordinate '{}'", o.coordinate))?;
+        let limit = forces.passive.iter_mut().find_map(|p| match &mut p.element {
+            PassiveElement::ExponentialLimit(t) if p.coordinate == c => Some(t),
+            _ => None,
+        });
+        let t = limit.ok_or_else(|| format!("personalization: coordinate '{}' has no limit torque to personalize (predsim_limit_torques off or not in PredSim's table)", o.coordinate))?;
+        t.lower = o.lower;
+        t.upper = o.upper;
     }
     let body = |name: &str| {
         model.bodies.iter().position(|b| b.name == name).ok_or_else(|| format!("distance constraint: the model has no body '{name}'"))

@@ -5,6 +5,7 @@ mod args;
 mod model_cmd;
 mod simulate_cmd;
 mod stats_cmd;
+mod study_cmd;
 
 use std::process::ExitCode;
 
@@ -20,6 +21,12 @@ USAGE:
                     [--guess quasi-random|FILE.mot] [--mesh N] [--max-iter K] --out DIR
   predgait stats spm-paired --a A.csv --b B.csv [--alpha 0.05] [--one-tailed] [--json]
   predgait stats shapley --values V.json [--json]
+  predgait study run STUDY.toml [--workers N]
+  predgait study status STUDY.toml [--json]
+  predgait study submit STUDY.toml --slurm [--no-submit] [--partition P] [--time T]
+                        [--cpus-per-task N] [--max-parallel K]
+  predgait study task STUDY.toml [ID]       (ID defaults to $SLURM_ARRAY_TASK_ID)
+  predgait study collect STUDY.toml
   predgait --help | --version
 
 MODEL.osim defaults to the registry-shipped gait9dof18musc model
@@ -51,6 +58,7 @@ fn run(argv: &[String]) -> Result<(), String> {
         Some("model") => model_cmd::run(&argv[1..]),
         Some("stats") => stats_cmd::run(&argv[1..]),
         Some("simulate") => simulate_cmd::run(&argv[1..]),
+        Some("study") => study_cmd::run(&argv[1..]),
         Some(other) => Err(format!("unknown command '{other}'\n\n{USAGE}")),
     }
 }

@@ -1,16 +1,37 @@
-//! Statistics comparing simulated with measured gait for predgait's study pipeline:
+//! predgait's study pipeline (seed: "Outcome measures and statistical analysis"):
 //!
-//! - [`spm`]: SPM1D paired t-test with random-field-theory inference, numerically equal to spm1d 0.4.
-//! - [`shapley`](mod@shapley): Shapley decomposition of three impairments over eight models.
+//! - configuration: [`study_config`] (the study TOML), [`participant`] (the study's part of a
+//!   participant TOML), [`toml_util`];
+//! - execution: [`store`] (the result store, atomic per solve), [`executor`] (personalize / simulate
+//!   as subprocesses through their CLI contracts), [`runner`] (local workers, Slurm tasks, status),
+//!   [`slurm`] (sbatch job-array script);
+//! - measured and predicted gait: [`dofs`], [`gait_cycle`], [`predicted`];
+//! - statistics: [`agreement`] (RMSD, Pearson r, median/IQR, MID), [`spm`] (SPM1D paired t-test with
+//!   random-field-theory inference, numerically equal to spm1d 0.4), [`shapley`](mod@shapley);
+//! - [`analysis`] (all of it from the store) and [`report`] (HTML/SVG, CSV, JSON).
 //!
 //! Supporting modules: [`rft`] (1D RFT for t fields), [`special`] (Student t distribution functions),
-//! [`error`].
+//! [`error`], [`svg`].
 
+pub mod agreement;
+pub mod analysis;
+pub mod dofs;
 pub mod error;
+pub mod executor;
+pub mod gait_cycle;
+pub mod participant;
+pub mod predicted;
+pub mod report;
 pub mod rft;
+pub mod runner;
 pub mod shapley;
+pub mod slurm;
 pub mod special;
 pub mod spm;
+pub mod store;
+pub mod study_config;
+pub mod svg;
+pub mod toml_util;
 
 pub use error::{Sample, StatsError};
 pub use shapley::{shapley, EightModels, PairContributions, ShapleyResult};

@@ -1,0 +1,305 @@
+//! The study's outcome analysis (seed, "Outcome measures and statistical analysis"), from the result
+//! store: the lowest-cost converged solution per model, agreement with the measured mean per DOF and
+//! side, sagittal / non-sagittal means, median and IQR across participants with MID flags, SPM1D
+//! paired t-tests GEN vs each model per DOF (legs pooled), and Shapley values of W, C, G.
+
+use crate::agreement::{beyond_mid, mean, pearson_r, rmsd, MedianIqr, MID_R, MID_RMSD_DEG};
+use crate::dofs::{Dof, Plane, Side, DOFS};
+use crate::gait_cycle::{measured_gait, MeasuredGait};
+use crate::predicted::{predicted_curves, Curves};
+use crate::store::{plan, Store};
+use crate::study_config::Study;
+use crate::{shapley, ttest_paired, EightModels, ShapleyResult, SpmInference};
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+
+/// The solution kept for a model: the converged solve with the lowest objective (the seed's rule).
+#[derive(Debug, Clone)]
+pub struct BestSolve {
+    pub solve: String,
+    pub guess: usize,
+    pub guess_label: String,
+    pub objective: f64,
+}
+
+/// One model of one participant.
+#[derive(Debug, Clone)]
+pub struct ModelResult {
+    pub model: String,
+    pub finished: usize,
+    pub converged: usize,
+    pub planned: usize,
+    pub best: Option<BestSolve>,
+    /// Why there is no curve (none converged, solves missing, unreadable outputs).
+    pub note: Option<String>,
+    pub curves: Option<Curves>,
+}
+
+/// RMSD and r of one DOF on one side.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Metric {
+    pub model: String,
+    pub dof: &'static str,
+    pub side: Side,
+    pub rmsd: f64,
+    pub r: Option<f64>,
+}
+
+/// The four summary outcomes of a participant–model pair.
+pub const OUTCOMES: [&str; 4] = ["rmsd_sagittal", "rmsd_non_sagittal", "r_sagittal", "r_non_sagittal"];
+
+#[derive(Debug, Clone)]
+pub struct ParticipantAnalysis {
+    pub id: String,
+    pub measured: MeasuredGait,
+    pub models: Vec<ModelResult>,
+    pub metrics: Vec<Metric>,
+    /// outcome → model → value
+    pub outcomes: BTreeMap<&'static str, BTreeMap<String, f64>>,
+    /// outcome → Shapley result (when all eight models have the outcome)
+    pub shapley: BTreeMap<&'static str, ShapleyResult>,
+}
+
+/// SPM1D of one DOF: GEN vs one model.
+#[derive(Debug, Clone)]
+pub struct SpmResult {
+    pub model: String,
+    pub dof: &'static str,
+    pub n_pairs: usize,
+    pub result: Result<SpmInference, String>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutcomeSummary {
+    pub model: String,
+    pub outcome: &'static str,
+    pub stats: MedianIqr,
+    /// median(model) − median(GEN)
+    pub diff_from_gen: Option<f64>,
+    pub beyond_mid: Option<bool>,
+}
+
+#[derive(Debug, Clone)]
+pub struct StudyAnalysis {
+    pub name: String,
+    pub models: Vec<String>,
+    pub alpha: f64,
+    pub participants: Vec<ParticipantAnalysis>,
+    pub summary: Vec<OutcomeSummary>,
+    pub spm: Vec<SpmResult>,
+    /// Shapley values of the medians across participants, per outcome.
+    pub shapley: BTreeMap<&'static str, ShapleyResult>,
+}
+
+fn pick_best(study: &Study, store: &Store, participant: &str, model: &str) -> Result<ModelResult, String> {
+    let specs: Vec<_> = plan(study).into_iter().filter(|s| s.participant == participant && s.model == model).collect();
+    let mut r = ModelResult { model: model.into(), finished: 0, converged: 0, planned: specs.len(), best: None, note: None, curves: None };
+    for s in &specs {
+        let Some(rec) = store.record(s)? else { continue };
+        r.finished += 1;
+        if rec["converged"] == true {
+            r.converged += 1;
+            let obj = rec["objective"].as_f64().unwrap_or(f64::INFINITY);
+            if r.best.as_ref().is_none_or(|b| obj < b.objective) {
+                r.best = Some(BestSolve { solve: s.id(), guess: s.guess, guess_label: study.guesses[s.guess].label(), objective: obj });
+            }
+        }
+    }
+    match &r.best {
+        None if r.finished == 0 => r.note = Some(format!("no finished solve (0 of {})", r.planned)),
+        None => r.note = Some(format!("none of the {} finished solves converged", r.finished)),
+        Some(b) => match predicted_curves(&store.root.join("solves").join(&b.solve)) {
+            Ok(c) => r.curves = Some(c),
+            Err(e) => r.note = Some(e),
+        },
+    }
+    if r.best.is_some() && r.finished < r.planned {
+        let n = format!("{} of {} solves finished", r.finished, r.planned);
+        r.note = Some(r.note.map_or(n.clone(), |x| format!("{x}; {n}")));
+    }
+    Ok(r)
+}
+
+fn plane_mean(metrics: &[Metric], model: &str, plane: Plane, f: impl Fn(&Metric) -> Option<f64>) -> Option<f64> {
+    let v: Vec<f64> = metrics
+        .iter()
+        .filter(|m| m.model == model && crate::dofs::dof(m.dof).is_some_and(|d| d.plane == plane))
+        .filter_map(f)
+        .collect();
+    mean(&v)
+}
+
+fn analyse_participant(study: &Study, store: &Store, p: &crate::participant::Participant) -> Result<ParticipantAnalysis, String> {
+    let measured = measured_gait(&p.trials, &p.file.display().to_string())?;
+    let mut models = Vec::new();
+    for m in &study.models {
+        models.push(pick_best(study, store, &p.id, m)?);
+    }
+    let mut metrics = Vec::new();
+    for mr in &models {
+        let Some(curves) = &mr.curves else { continue };
+        for ((dof, side), meas) in &measured.curves {
+            if let Some(sim) = curves.get(&(*dof, *side)) {
+                metrics.push(Metric { model: mr.model.clone(), dof, side: *side, rmsd: rmsd(sim, &meas.mean), r: pearson_r(sim, &meas.mean) });
+            }
+        }
+    }
+    let mut outcomes: BTreeMap<&'static str, BTreeMap<String, f64>> = BTreeMap::new();
+    for mr in &models {
+        let vals = [
+            plane_mean(&metrics, &mr.model, Plane::Sagittal, |m| Some(m.rmsd)),
+            plane_mean(&metrics, &mr.model, Plane::NonSagittal, |m| Some(m.rmsd)),
+            plane_mean(&metrics, &mr.model, Plane::Sagittal, |m| m.r),
+            plane_mean(&metrics, &mr.model, Plane::NonSagittal, |m| m.r),
+        ];
+        for (o, v) in OUTCOMES.iter().zip(vals) {
+            if let Some(v) = v {
+                outcomes.entry(o).or_default().insert(mr.model.clone(), v);
+            }
+        }
+    }
+    let shapley = shapley_of(&outcomes);
+    Ok(ParticipantAnalysis { id: p.id.clone(), measured, models, metrics, outcomes, shapley })
+}
+
+/// Shapley values for every outcome that all eight models have.
+fn shapley_of(outcomes: &BTreeMap<&'static str, BTreeMap<String, f64>>) -> BTreeMap<&'static str, ShapleyResult> {
+    let mut out = BTreeMap::new();
+    for (o, by_model) in outcomes {
+        if let Ok(m) = EightModels::from_pairs(by_model.iter().map(|(k, v)| (k.as_str(), *v))) {
+            out.insert(*o, shapley(&m));
+        }
+    }
+    out
+}
+
+/// SPM1D paired t-test per DOF, GEN vs `model`, on the absolute deviation of simulated from mean
+/// measured angles, left and right legs pooled (each participant–side one pair). A = |GEN − measured|,
+/// B = |model − measured|: positive t where the personalized model is closer to the measurement.
+fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64) -> SpmResult {
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for p in parts {
+        let curves = |m: &str| p.models.iter().find(|r| r.model == m).and_then(|r| r.curves.as_ref());
+        let (Some(g), Some(c)) = (curves("GEN"), curves(model)) else { continue };
+        for side in Side::BOTH {
+            let key = (dof.key, side);
+            if let (Some(meas), Some(gs), Some(ms)) = (p.measured.curves.get(&key), g.get(&key), c.get(&key)) {
+                a.push(gs.iter().zip(&meas.mean).map(|(x, y)| (x - y).abs()).collect::<Vec<f64>>());
+                b.push(ms.iter().zip(&meas.mean).map(|(x, y)| (x - y).abs()).collect::<Vec<f64>>());
+            }
+        }
+    }
+    let n_pairs = a.len();
+    let result = ttest_paired(&a, &b).and_then(|t| t.inference(alpha, true)).map_err(|e| e.to_string());
+    SpmResult { model: model.into(), dof: dof.key, n_pairs, result }
+}
+
+/// Analyse a study from its store (solves need not all be finished: what is missing is reported).
+pub fn analyse(study: &Study) -> Result<StudyAnalysis, String> {
+    let store = Store { root: study.out.clone() };
+    let participants =
+        study.participants.iter().map(|p| analyse_participant(study, &store, p)).collect::<Result<Vec<_>, String>>()?;
+    let mut summary = Vec::new();
+    let mut medians: BTreeMap<&'static str, BTreeMap<String, f64>> = BTreeMap::new();
+    for o in OUTCOMES {
+        let gen_values: Vec<f64> = participants.iter().filter_map(|p| p.outcomes.get(o)?.get("GEN").copied()).collect();
+        let gen = MedianIqr::of(&gen_values);
+        let mid = if o.starts_with("rmsd") { MID_RMSD_DEG } else { MID_R };
+        for m in &study.models {
+            let v: Vec<f64> = participants.iter().filter_map(|p| p.outcomes.get(o)?.get(m).copied()).collect();
+            if let Some(stats) = MedianIqr::of(&v) {
+                medians.entry(o).or_default().insert(m.clone(), stats.median);
+                let diff = gen.filter(|_| m != "GEN").map(|g| stats.median - g.median);
+                summary.push(OutcomeSummary {
+                    model: m.clone(),
+                    outcome: o,
+                    stats,
+                    diff_from_gen: diff,
+                    beyond_mid: diff.map(|d| beyond_mid(d, 0.0, mid)),
+                });
+            }
+        }
+    }
+    let mut spm = Vec::new();
+    for dof in DOFS.iter() {
+        if !participants.iter().any(|p| p.measured.curves.keys().any(|(d, _)| *d == dof.key)) {
+            continue;
+        }
+        for m in study.models.iter().filter(|m| *m != "GEN") {
+            spm.push(spm_for(&participants, m, dof, study.alpha));
+        }
+    }
+    Ok(StudyAnalysis {
+        name: study.name.clone(),
+        models: study.models.clone(),
+        alpha: study.alpha,
+        participants,
+        summary,
+        shapley: shapley_of(&medians),
+        spm,
+    })
+}
+
+impl StudyAnalysis {
+    /// Every number of the analysis as JSON.
+    pub fn to_json(&self) -> Value {
+        let parts: Vec<Value> = self
+            .participants
+            .iter()
+            .map(|p| {
+                let measured: Vec<Value> = p
+                    .measured
+                    .curves
+                    .iter()
+                    .map(|((d, s), c)| json!({"dof": d, "side": s.name(), "n_strides": c.n_strides, "mean": c.mean, "sd": c.sd}))
+                    .collect();
+                let models: Vec<Value> = p
+                    .models
+                    .iter()
+                    .map(|m| {
+                        json!({
+                            "model": m.model, "planned": m.planned, "finished": m.finished, "converged": m.converged,
+                            "best": m.best.as_ref().map(|b| json!({"solve": b.solve, "guess": b.guess, "guess_label": b.guess_label, "objective": b.objective})),
+                            "note": m.note,
+                            "curves": m.curves.as_ref().map(|c| c.iter().map(|((d, s), v)| json!({"dof": d, "side": s.name(), "angles": v})).collect::<Vec<_>>()),
+                        })
+                    })
+                    .collect();
+                let metrics: Vec<Value> =
+                    p.metrics.iter().map(|m| json!({"model": m.model, "dof": m.dof, "side": m.side.name(), "rmsd": m.rmsd, "r": m.r})).collect();
+                json!({
+                    "id": p.id, "measured": measured, "models": models, "metrics": metrics,
+                    "outcomes": p.outcomes,
+                    "shapley": p.shapley.iter().map(|(o, s)| (o.to_string(), s.to_json())).collect::<serde_json::Map<_, _>>(),
+                })
+            })
+            .collect();
+        let summary: Vec<Value> = self
+            .summary
+            .iter()
+            .map(|s| {
+                json!({"model": s.model, "outcome": s.outcome, "n": s.stats.n, "median": s.stats.median, "q1": s.stats.q1, "q3": s.stats.q3,
+                       "iqr": s.stats.iqr(), "diff_from_gen": s.diff_from_gen, "beyond_mid": s.beyond_mid})
+            })
+            .collect();
+        let spm: Vec<Value> = self
+            .spm
+            .iter()
+            .map(|s| match &s.result {
+                Ok(inf) => json!({"model": s.model, "dof": s.dof, "n_pairs": s.n_pairs, "spm": inf.to_json()}),
+                Err(e) => json!({"model": s.model, "dof": s.dof, "n_pairs": s.n_pairs, "error": e}),
+            })
+            .collect();
+        json!({
+            "study": self.name,
+            "models": self.models,
+            "mid": {"rmsd_deg": MID_RMSD_DEG, "r": MID_R},
+            "alpha": self.alpha,
+            "participants": parts,
+            "summary": summary,
+            "spm": spm,
+            "spm_design": "paired t-test (two-tailed), A = |GEN - measured mean|, B = |model - measured mean|, one pair per participant and side",
+            "shapley": self.shapley.iter().map(|(o, s)| (o.to_string(), s.to_json())).collect::<serde_json::Map<_, _>>(),
+        })
+    }
+}

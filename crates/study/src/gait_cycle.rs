@@ -1,0 +1,189 @@
+//! Measured gait: OpenSim IK trials cut into gait cycles at heel strikes, time-normalized to
+//! 0–100 % of the cycle (101 samples) and averaged over strides per side (seed: "Means and standard
+//! deviations of the experimental gait were calculated based on five to ten strides per side").
+
+use crate::dofs::{Dof, Side, DOFS};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Samples per normalized cycle: 0, 1, …, 100 % of the gait cycle.
+pub const CYCLE_NODES: usize = 101;
+
+/// Tolerance on event times against the trial's time range (s).
+const TIME_EPS: f64 = 1e-9;
+
+/// An IK trial: strictly increasing time and the clinical angles (degrees) of the DOFs present.
+#[derive(Debug, Clone)]
+pub struct Trial {
+    pub file: PathBuf,
+    pub time: Vec<f64>,
+    /// Clinical angle per (DOF key, side), degrees.
+    pub angles: BTreeMap<(&'static str, Side), Vec<f64>>,
+}
+
+/// Read an OpenSim .mot/.sto IK result. Angles are converted to degrees when the header says
+/// `inDegrees=no` and mapped to clinical sign (see [`crate::dofs::DOFS`]). Rows that repeat the
+/// previous time with identical values (IK tools often duplicate the first frame) are dropped; a
+/// repeated time with different values, a decreasing time or a NaN is an error naming the file.
+pub fn read_trial(path: &Path) -> Result<Trial, String> {
+    let file = path.display().to_string();
+    let st = predgait_osim::read_storage(path).map_err(|e| e.to_string())?;
+    let tcol = st.column("time").ok_or_else(|| format!("{file}: no 'time' column"))?;
+    let scale = if st.in_degrees { 1.0 } else { 180.0 / std::f64::consts::PI };
+    let mut keep: Vec<usize> = Vec::with_capacity(st.data.len());
+    for (r, row) in st.data.iter().enumerate() {
+        if let Some(&p) = keep.last() {
+            let prev: &Vec<f64> = &st.data[p];
+            if row[tcol] == prev[tcol] {
+                if row == prev {
+                    continue;
+                }
+                return Err(format!("{file}: data row {}: time {} repeats with different values", r + 1, row[tcol]));
+            }
+            if row[tcol] < prev[tcol] {
+                return Err(format!("{file}: data row {}: time {} decreases (previous {})", r + 1, row[tcol], prev[tcol]));
+            }
+        }
+        keep.push(r);
+    }
+    if keep.len() < 2 {
+        return Err(format!("{file}: need at least two time samples"));
+    }
+    let time: Vec<f64> = keep.iter().map(|&r| st.data[r][tcol]).collect();
+    let mut angles = BTreeMap::new();
+    for dof in DOFS.iter() {
+        for side in Side::BOTH {
+            let name = dof.coordinate_for(side);
+            if let Some(c) = st.column(&name) {
+                let v: Vec<f64> = keep.iter().map(|&r| dof.sign * scale * st.data[r][c]).collect();
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(format!("{file}: column '{name}', data row {}: non-finite value", keep[i] + 1));
+                }
+                angles.insert((dof.key, side), v);
+            }
+        }
+    }
+    if angles.is_empty() {
+        return Err(format!(
+            "{file}: none of the study's coordinates (hip_flexion_l/r, hip_adduction_l/r, hip_rotation_l/r, knee_angle_l/r, ankle_angle_l/r) is present"
+        ));
+    }
+    Ok(Trial { file: path.to_path_buf(), time, angles })
+}
+
+/// Linear interpolation of `(time, values)` at `t` (time strictly increasing, t within range).
+fn interp(time: &[f64], values: &[f64], t: f64) -> f64 {
+    let k = time.partition_point(|&x| x <= t).clamp(1, time.len() - 1);
+    let (t0, t1) = (time[k - 1], time[k]);
+    let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+    values[k - 1] + w * (values[k] - values[k - 1])
+}
+
+/// Time-normalize the stretch `[t0, t1]` of a signal to [`CYCLE_NODES`] samples at 0, 1, …, 100 %.
+pub fn normalize_cycle(time: &[f64], values: &[f64], t0: f64, t1: f64) -> Vec<f64> {
+    (0..CYCLE_NODES).map(|i| interp(time, values, t0 + (t1 - t0) * i as f64 / (CYCLE_NODES - 1) as f64)).collect()
+}
+
+/// Gait cycles between consecutive heel strikes of one side, checked against the trial's time range.
+pub fn cycles(trial: &Trial, side: Side, heel_strikes: &[f64], what: &str) -> Result<Vec<(f64, f64)>, String> {
+    let file = trial.file.display();
+    let (first, last) = (trial.time[0], *trial.time.last().unwrap());
+    for &t in heel_strikes {
+        if !t.is_finite() || t < first - TIME_EPS || t > last + TIME_EPS {
+            return Err(format!("{what}: {} heel strike at {t} s is outside the trial {file} ({first} … {last} s)", side.name()));
+        }
+    }
+    if heel_strikes.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(format!("{what}: {} heel strikes must be strictly increasing, found {heel_strikes:?}", side.name()));
+    }
+    Ok(heel_strikes.windows(2).map(|w| (w[0], w[1])).collect())
+}
+
+/// Mean and sample standard deviation (n − 1) over strides, node by node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeanSd {
+    pub mean: Vec<f64>,
+    /// `None` with a single stride (the SD is undefined).
+    pub sd: Option<Vec<f64>>,
+    pub n_strides: usize,
+}
+
+/// Node-wise mean ± SD of equally long curves (at least one).
+pub fn mean_sd(strides: &[Vec<f64>]) -> MeanSd {
+    let n = strides.len();
+    let m = strides[0].len();
+    let mean: Vec<f64> = (0..m).map(|j| strides.iter().map(|s| s[j]).sum::<f64>() / n as f64).collect();
+    let sd = (n >= 2).then(|| {
+        (0..m).map(|j| (strides.iter().map(|s| (s[j] - mean[j]).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()).collect()
+    });
+    MeanSd { mean, sd, n_strides: n }
+}
+
+/// A trial of a participant with its heel-strike times per side (s).
+#[derive(Debug, Clone)]
+pub struct TrialEvents {
+    pub file: PathBuf,
+    pub left: Vec<f64>,
+    pub right: Vec<f64>,
+}
+
+/// Normalized strides and their mean ± SD per (DOF, side).
+#[derive(Debug, Clone)]
+pub struct MeasuredGait {
+    pub strides: BTreeMap<(&'static str, Side), Vec<Vec<f64>>>,
+    pub curves: BTreeMap<(&'static str, Side), MeanSd>,
+}
+
+impl MeasuredGait {
+    /// The DOFs with a measured curve on at least one side, in [`DOFS`] order.
+    pub fn dofs(&self) -> Vec<&'static Dof> {
+        DOFS.iter().filter(|d| Side::BOTH.iter().any(|s| self.curves.contains_key(&(d.key, *s)))).collect()
+    }
+}
+
+/// Cut every trial into cycles at its heel strikes and average per side.
+pub fn measured_gait(trials: &[TrialEvents], what: &str) -> Result<MeasuredGait, String> {
+    let mut strides: BTreeMap<(&'static str, Side), Vec<Vec<f64>>> = BTreeMap::new();
+    for te in trials {
+        let trial = read_trial(&te.file)?;
+        for (side, hs) in [(Side::Left, &te.left), (Side::Right, &te.right)] {
+            for (t0, t1) in cycles(&trial, side, hs, what)? {
+                for ((key, s), v) in &trial.angles {
+                    if *s == side {
+                        strides.entry((key, side)).or_default().push(normalize_cycle(&trial.time, v, t0, t1));
+                    }
+                }
+            }
+        }
+    }
+    if strides.is_empty() {
+        return Err(format!("{what}: no complete gait cycle (each side needs two heel strikes in one trial)"));
+    }
+    let curves = strides.iter().map(|(k, s)| (*k, mean_sd(s))).collect();
+    Ok(MeasuredGait { strides, curves })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normalize_linear_signal_exactly() {
+        let time: Vec<f64> = (0..=50).map(|i| i as f64 * 0.02).collect();
+        let v: Vec<f64> = time.iter().map(|t| 3.0 * t - 1.0).collect();
+        let c = normalize_cycle(&time, &v, 0.13, 0.93);
+        for (i, x) in c.iter().enumerate() {
+            let t = 0.13 + 0.8 * i as f64 / 100.0;
+            assert!((x - (3.0 * t - 1.0)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn sd_of_one_stride_is_undefined() {
+        let m = mean_sd(&[vec![1.0, 2.0]]);
+        assert_eq!(m.sd, None);
+        let m = mean_sd(&[vec![1.0, 2.0], vec![3.0, 2.0]]);
+        assert_eq!(m.mean, vec![2.0, 2.0]);
+        assert_eq!(m.sd.unwrap(), vec![2f64.sqrt(), 0.0]);
+    }
+}

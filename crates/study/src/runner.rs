@@ -1,0 +1,239 @@
+//! Running a study's solves: personalization once per participant, then every planned solve that
+//! is not finished, by local parallel workers or one at a time as Slurm array tasks.
+
+use crate::executor::Executor;
+use crate::store::{make_record, plan, simulate_args, SolveSpec, Store, PERSONALIZED_MARK, RECORD};
+use crate::study_config::Study;
+use serde_json::{json, Value};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// What happened to one solve.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Already finished in the store.
+    Skipped,
+    Solved { converged: bool, objective: Option<f64>, seconds: f64 },
+    /// The solver command failed or broke its output contract (retried on the next run).
+    Failed(String),
+}
+
+/// Progress events for a display.
+#[derive(Debug, Clone)]
+pub enum Event<'a> {
+    Started { spec: &'a SolveSpec, index: usize, total: usize },
+    Finished { spec: &'a SolveSpec, index: usize, total: usize, outcome: &'a Outcome },
+}
+
+/// The settings a finished solve must match for a re-run to reuse it.
+fn settings(study: &Study, s: &SolveSpec) -> Value {
+    let p = study.participants.iter().find(|p| p.id == s.participant);
+    json!({
+        "guess": study.guesses[s.guess].label(),
+        "mesh": study.mesh,
+        "config": study.config.as_ref().map(|c| c.display().to_string()),
+        "max_iter": study.max_iter,
+        "speed": p.map(|p| p.speed),
+        "pass_personalization": study.pass_personalization,
+    })
+}
+
+/// Personalize a participant unless done: `personalize PARTICIPANT.toml --out DIR`, staged and
+/// renamed into `personalized/<id>/` when every model file is there.
+pub fn ensure_personalized(study: &Study, store: &Store, exec: &dyn Executor, participant: &str) -> Result<PathBuf, String> {
+    let target = store.personalized_dir(participant);
+    if target.join(PERSONALIZED_MARK).is_file() {
+        return Ok(target);
+    }
+    let p = study.participants.iter().find(|p| p.id == participant).ok_or_else(|| format!("unknown participant {participant}"))?;
+    let staged = store.stage(&format!("personalize-{participant}"))?;
+    let args = vec![
+        "personalize".to_string(),
+        crate::study_config::absolute(&p.file).display().to_string(),
+        "--out".into(),
+        staged.display().to_string(),
+    ];
+    exec.run(&args, &store.log_path(&format!("personalize-{participant}")))?;
+    for m in &study.models {
+        let f = staged.join(format!("{m}.osim"));
+        if !f.is_file() {
+            return Err(format!("personalization of {participant}: `personalize` did not write {m}.osim (in {})", staged.display()));
+        }
+    }
+    std::fs::write(staged.join(PERSONALIZED_MARK), "").map_err(|e| e.to_string())?;
+    store.commit(&staged, &target)?;
+    Ok(target)
+}
+
+fn read_summary(dir: &std::path::Path) -> Result<Value, String> {
+    let p = dir.join("summary.json");
+    let text = std::fs::read_to_string(&p).map_err(|e| format!("simulate did not write {}: {e}", p.display()))?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| format!("{}: invalid JSON: {e}", p.display()))?;
+    if !v["converged"].is_boolean() {
+        return Err(format!("{}: 'converged' missing or not true/false", p.display()));
+    }
+    if v["converged"] == true && !v["objective"].as_f64().is_some_and(f64::is_finite) {
+        return Err(format!("{}: converged but 'objective' missing or not a finite number", p.display()));
+    }
+    if !dir.join("kinematics.mot").is_file() {
+        return Err(format!("simulate did not write {}", dir.join("kinematics.mot").display()));
+    }
+    Ok(v)
+}
+
+/// Run one solve unless finished. Errors are problems of the study itself (bad store, changed
+/// settings); a failing solver is an [`Outcome::Failed`].
+pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpec) -> Result<Outcome, String> {
+    let want = settings(study, s);
+    if let Some(rec) = store.record(s)? {
+        if rec["settings"] != want {
+            return Err(format!(
+                "{}: finished with other settings ({}) than the study now asks ({want}); use a new study.out folder",
+                store.solve_dir(s).display(),
+                rec["settings"]
+            ));
+        }
+        return Ok(Outcome::Skipped);
+    }
+    let t0 = Instant::now();
+    let fail = |msg: String| -> Result<Outcome, String> {
+        let note = json!({"solve": s.id(), "error": msg});
+        std::fs::write(store.failed_path(s), serde_json::to_string_pretty(&note).unwrap()).map_err(|e| e.to_string())?;
+        Ok(Outcome::Failed(msg))
+    };
+    if let Err(e) = ensure_personalized(study, store, exec, &s.participant) {
+        return fail(e);
+    }
+    let staged = store.stage(&s.id())?;
+    let mut args = simulate_args(study, store, s)?;
+    args.extend(["--out".into(), staged.display().to_string()]);
+    if let Err(e) = exec.run(&args, &store.log_path(&s.id())) {
+        let _ = std::fs::remove_dir_all(&staged);
+        return fail(e);
+    }
+    let summary = match read_summary(&staged) {
+        Ok(v) => v,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&staged);
+            return fail(e);
+        }
+    };
+    let seconds = t0.elapsed().as_secs_f64();
+    let mut rec = make_record(s, &study.guesses[s.guess].label(), &exec.describe(), &args, seconds, &summary);
+    rec["settings"] = want;
+    std::fs::write(staged.join(RECORD), serde_json::to_string_pretty(&rec).unwrap()).map_err(|e| e.to_string())?;
+    store.commit(&staged, &store.solve_dir(s))?;
+    let _ = std::fs::remove_file(store.failed_path(s));
+    Ok(Outcome::Solved { converged: summary["converged"] == true, objective: summary["objective"].as_f64(), seconds })
+}
+
+/// Totals of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunTotals {
+    pub skipped: usize,
+    pub solved: usize,
+    pub failed: usize,
+}
+
+/// Run every unfinished solve with `workers` local threads (each solve is a subprocess).
+pub fn run_local(study: &Study, exec: &dyn Executor, workers: usize, progress: &(dyn Fn(Event) + Sync)) -> Result<RunTotals, String> {
+    let store = Store::open(&study.out)?;
+    let specs = plan(study);
+    let next = AtomicUsize::new(0);
+    let totals = Mutex::new(RunTotals::default());
+    let first_error: Mutex<Option<String>> = Mutex::new(None);
+    // Personalize up front, one participant at a time, so workers never race on it.
+    for p in &study.participants {
+        if let Err(e) = ensure_personalized(study, &store, exec, &p.id) {
+            progress(Event::Finished {
+                spec: &SolveSpec { participant: p.id.clone(), model: "(personalize)".into(), guess: 0 },
+                index: 0,
+                total: specs.len(),
+                outcome: &Outcome::Failed(e),
+            });
+        }
+    }
+    std::thread::scope(|scope| {
+        for _ in 0..workers.max(1) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= specs.len() || first_error.lock().unwrap().is_some() {
+                    break;
+                }
+                let s = &specs[i];
+                if store.record(s).ok().flatten().is_none() {
+                    progress(Event::Started { spec: s, index: i, total: specs.len() });
+                }
+                match run_solve(study, &store, exec, s) {
+                    Ok(o) => {
+                        {
+                            let mut t = totals.lock().unwrap();
+                            match &o {
+                                Outcome::Skipped => t.skipped += 1,
+                                Outcome::Solved { .. } => t.solved += 1,
+                                Outcome::Failed(_) => t.failed += 1,
+                            }
+                        }
+                        progress(Event::Finished { spec: s, index: i, total: specs.len(), outcome: &o });
+                    }
+                    Err(e) => {
+                        first_error.lock().unwrap().get_or_insert(e);
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = first_error.into_inner().unwrap() {
+        return Err(e);
+    }
+    Ok(totals.into_inner().unwrap())
+}
+
+/// One Slurm array task: the solve at `index` of the plan.
+pub fn run_task(study: &Study, exec: &dyn Executor, index: usize) -> Result<(SolveSpec, Outcome), String> {
+    let specs = plan(study);
+    let s = specs
+        .get(index)
+        .cloned()
+        .ok_or_else(|| format!("task {index}: the study has {} solves (tasks 0…{})", specs.len(), specs.len().saturating_sub(1)))?;
+    let store = Store::open(&study.out)?;
+    let o = run_solve(study, &store, exec, &s)?;
+    Ok((s, o))
+}
+
+/// Progress of a study read from its store.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveStatus {
+    pub spec: SolveSpec,
+    /// `finished`, `failed` or `pending`.
+    pub state: &'static str,
+    pub converged: Option<bool>,
+    pub objective: Option<f64>,
+    pub note: Option<String>,
+}
+
+pub fn status(study: &Study) -> Result<Vec<SolveStatus>, String> {
+    let store = Store { root: study.out.clone() };
+    let mut v = Vec::new();
+    for s in plan(study) {
+        let rec = if study.out.is_dir() { store.record(&s)? } else { None };
+        let st = match rec {
+            Some(r) => SolveStatus {
+                spec: s,
+                state: "finished",
+                converged: r["converged"].as_bool(),
+                objective: r["objective"].as_f64(),
+                note: r["status"].as_str().map(str::to_string),
+            },
+            None => match store.failure(&s) {
+                Some(e) => SolveStatus { spec: s, state: "failed", converged: None, objective: None, note: Some(e) },
+                None => SolveStatus { spec: s, state: "pending", converged: None, objective: None, note: None },
+            },
+        };
+        v.push(st);
+    }
+    Ok(v)
+}
+

@@ -1,0 +1,169 @@
+//! The result store: one folder per finished solve, written atomically (staged in `tmp/`, then
+//! renamed into `solves/`), so a killed study loses nothing finished and a re-run skips it.
+//!
+//! ```text
+//! OUT/personalized/<participant>/   GEN.osim … WCG.osim, personalization.json (from `personalize`)
+//! OUT/solves/<participant>__<model>__g<k>/   simulate's outputs + solve.json (the record)
+//! OUT/failed/<solve>.json   a solver command that failed (retried on the next run)
+//! OUT/logs/<solve>.log      output of the last attempt
+//! OUT/tmp/                  staging; anything left here is an unfinished attempt
+//! OUT/analysis/, OUT/report/, OUT/slurm/
+//! ```
+
+use crate::study_config::{GuessSpec, Study};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// One planned solve: a participant's model from one initial guess.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveSpec {
+    pub participant: String,
+    pub model: String,
+    /// Index into the study's guesses.
+    pub guess: usize,
+}
+
+impl SolveSpec {
+    /// The folder name in `solves/`.
+    pub fn id(&self) -> String {
+        format!("{}__{}__g{}", self.participant, self.model, self.guess)
+    }
+}
+
+/// Every solve of the study in a fixed order (participant, model, guess); a Slurm array task id is
+/// an index into this list.
+pub fn plan(study: &Study) -> Vec<SolveSpec> {
+    let mut v = Vec::new();
+    for p in &study.participants {
+        for m in &study.models {
+            for g in 0..study.guesses.len() {
+                v.push(SolveSpec { participant: p.id.clone(), model: m.clone(), guess: g });
+            }
+        }
+    }
+    v
+}
+
+/// The result store of a study.
+#[derive(Debug, Clone)]
+pub struct Store {
+    pub root: PathBuf,
+}
+
+static STAGE_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+fn io(p: &Path, e: std::io::Error) -> String {
+    format!("{}: {e}", p.display())
+}
+
+impl Store {
+    pub fn open(root: &Path) -> Result<Store, String> {
+        for d in ["personalized", "solves", "failed", "logs", "tmp"] {
+            let p = root.join(d);
+            std::fs::create_dir_all(&p).map_err(|e| io(&p, e))?;
+        }
+        Ok(Store { root: root.to_path_buf() })
+    }
+
+    pub fn solve_dir(&self, s: &SolveSpec) -> PathBuf {
+        self.root.join("solves").join(s.id())
+    }
+
+    pub fn personalized_dir(&self, participant: &str) -> PathBuf {
+        self.root.join("personalized").join(participant)
+    }
+
+    pub fn log_path(&self, name: &str) -> PathBuf {
+        self.root.join("logs").join(format!("{name}.log"))
+    }
+
+    pub fn failed_path(&self, s: &SolveSpec) -> PathBuf {
+        self.root.join("failed").join(format!("{}.json", s.id()))
+    }
+
+    /// A fresh staging folder (unique per process and call).
+    pub fn stage(&self, name: &str) -> Result<PathBuf, String> {
+        let n = STAGE_COUNTER.fetch_add(1, Ordering::SeqCst);
+        let p = self.root.join("tmp").join(format!("{name}.{}.{n}", std::process::id()));
+        if p.exists() {
+            std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?;
+        }
+        std::fs::create_dir_all(&p).map_err(|e| io(&p, e))?;
+        Ok(p)
+    }
+
+    /// Move a finished staging folder into place atomically. If another worker finished the same
+    /// item first, its result is kept and ours discarded (both are complete).
+    pub fn commit(&self, staged: &Path, target: &Path) -> Result<(), String> {
+        match std::fs::rename(staged, target) {
+            Ok(()) => Ok(()),
+            Err(_) if target.join(RECORD).is_file() || target.join(PERSONALIZED_MARK).is_file() => {
+                std::fs::remove_dir_all(staged).map_err(|e| io(staged, e))
+            }
+            Err(e) => Err(format!("cannot move {} to {}: {e}", staged.display(), target.display())),
+        }
+    }
+
+    /// The record of a finished solve, `None` when not finished.
+    pub fn record(&self, s: &SolveSpec) -> Result<Option<Value>, String> {
+        let p = self.solve_dir(s).join(RECORD);
+        if !p.is_file() {
+            return Ok(None);
+        }
+        let text = std::fs::read_to_string(&p).map_err(|e| io(&p, e))?;
+        serde_json::from_str(&text).map(Some).map_err(|e| format!("{}: invalid JSON: {e}", p.display()))
+    }
+
+    /// The failure note of a solve whose command failed on its last attempt.
+    pub fn failure(&self, s: &SolveSpec) -> Option<String> {
+        let text = std::fs::read_to_string(self.failed_path(s)).ok()?;
+        let v: Value = serde_json::from_str(&text).ok()?;
+        v["error"].as_str().map(str::to_string)
+    }
+}
+
+/// The record written last into a solve folder: its presence marks the solve finished.
+pub const RECORD: &str = "solve.json";
+/// The file marking a participant's personalization finished.
+pub const PERSONALIZED_MARK: &str = "personalization.done";
+
+/// The `predgait simulate` arguments of a solve (without `--out`).
+pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<String>, String> {
+    let p = study.participants.iter().find(|p| p.id == s.participant).ok_or_else(|| format!("unknown participant {}", s.participant))?;
+    let pdir = store.personalized_dir(&p.id);
+    let model = pdir.join(format!("{}.osim", s.model));
+    let guess = match &study.guesses[s.guess] {
+        GuessSpec::QuasiRandom => "quasi-random".to_string(),
+        GuessSpec::Measured => crate::study_config::absolute(&p.trials[0].file).display().to_string(),
+        GuessSpec::File(f) => f.display().to_string(),
+    };
+    let mut a = vec!["simulate".to_string(), "--model".into(), model.display().to_string()];
+    if let Some(c) = &study.config {
+        a.extend(["--config".into(), c.display().to_string()]);
+    }
+    a.extend(["--speed".into(), p.speed.to_string(), "--guess".into(), guess, "--mesh".into(), study.mesh.to_string()]);
+    if let Some(m) = study.max_iter {
+        a.extend(["--max-iter".into(), m.to_string()]);
+    }
+    if study.pass_personalization {
+        a.extend(["--personalization".into(), pdir.join("personalization.json").display().to_string(), "--variant".into(), s.model.clone()]);
+    }
+    Ok(a)
+}
+
+/// The record of a solve: what was run and the simulator's summary.
+pub fn make_record(s: &SolveSpec, guess_label: &str, command: &str, args: &[String], seconds: f64, summary: &Value) -> Value {
+    json!({
+        "participant": s.participant,
+        "model": s.model,
+        "guess": s.guess,
+        "guess_label": guess_label,
+        "command": command,
+        "args": args,
+        "wall_seconds": seconds,
+        "converged": summary["converged"],
+        "objective": summary["objective"],
+        "status": summary["status"],
+    })
+}

@@ -190,7 +190,12 @@ fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64) ->
         }
     }
     let n_pairs = a.len();
-    let result = ttest_paired(&a, &b).and_then(|t| t.inference(alpha, true)).map_err(|e| e.to_string());
+    let with_both = parts.iter().filter(|p| ["GEN", model].iter().all(|m| p.models.iter().any(|r| r.model == *m && r.curves.is_some()))).count();
+    let result = if with_both == 0 {
+        Err(format!("no participant has solutions of both GEN and {model}"))
+    } else {
+        ttest_paired(&a, &b).and_then(|t| t.inference(alpha, true)).map_err(|e| e.to_string())
+    };
     SpmResult { model: model.into(), dof: dof.key, n_pairs, result }
 }
 

@@ -11,8 +11,9 @@ logic can be tested in seconds. It is never used by `predgait study` unless a st
 Environment (all optional):
   STAND_IN_SECONDS         sleep this long in every simulate (to test interruption)
   STAND_IN_LOG             append "simulate <model> <guess> <out>" per call (to test resumption)
-  STAND_IN_NOT_CONVERGED   comma-separated models whose solves never converge
-  STAND_IN_FAIL            comma-separated models whose simulate exits with an error
+  STAND_IN_NOT_CONVERGED   comma-separated MODEL or PARTICIPANT/MODEL whose solves never converge
+  STAND_IN_FAIL            comma-separated MODEL or PARTICIPANT/MODEL whose simulate exits with an error
+(PARTICIPANT is the name of the folder holding the model file, as `predgait study` lays it out.)
 """
 import json, math, os, sys, time
 
@@ -71,12 +72,17 @@ def simulate(argv):
     model = os.path.splitext(os.path.basename(o["model"]))[0]
     if model not in MODELS:
         sys.exit(f"stand-in simulate: model file {o['model']} is not one of {MODELS}")
-    if model in os.environ.get("STAND_IN_FAIL", "").split(","):
+    participant = os.path.basename(os.path.dirname(os.path.abspath(o["model"])))
+
+    def listed(var):
+        return any(e in (model, f"{participant}/{model}") for e in os.environ.get(var, "").split(","))
+
+    if listed("STAND_IN_FAIL"):
         sys.exit(f"stand-in simulate: {model} fails (STAND_IN_FAIL)")
     time.sleep(float(os.environ.get("STAND_IN_SECONDS", "0")))
     k = MODELS.index(model)
     quasi = o["guess"] == "quasi-random"
-    converged = model not in os.environ.get("STAND_IN_NOT_CONVERGED", "").split(",")
+    converged = not listed("STAND_IN_NOT_CONVERGED")
     # the data-informed guess reaches the lower cost, except for odd models
     objective = 1.0 + 0.1 * k + (0.05 if quasi != (k % 2 == 1) else 0.0)
     n = int(o["mesh"])
@@ -108,7 +114,7 @@ def simulate(argv):
     log = os.environ.get("STAND_IN_LOG")
     if log:
         with open(log, "a") as f:
-            f.write(f"simulate {model} {o['guess']} {out}\n")
+            f.write(f"simulate {participant} {model} {o['guess']} {out}\n")
 
 
 if __name__ == "__main__":

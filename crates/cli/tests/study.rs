@@ -1,0 +1,213 @@
+//! `predgait study` end to end with the deterministic stand-in solver (a test double for
+//! `predgait personalize` / `predgait simulate`): result store, resumption after a kill, lowest-cost
+//! selection, failures retried, report rendered in headless Chromium.
+
+mod support;
+
+use serde_json::Value;
+use std::process::Command;
+use std::time::{Duration, Instant};
+use support::*;
+
+fn analysis(out: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("analysis/analysis.json")).unwrap()).unwrap()
+}
+
+/// The solve id of a stand-in log line (`simulate P M GUESS OUT`, OUT = tmp/<id>.<pid>.<n>).
+fn logged_ids(log: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(log)
+        .unwrap_or_default()
+        .lines()
+        .map(|l| {
+            let out = l.rsplit(' ').next().unwrap();
+            let name = std::path::Path::new(out).file_name().unwrap().to_string_lossy().into_owned();
+            name.split('.').next().unwrap().to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn killed_study_resumes_without_redoing_finished_solves() {
+    let Some(()) = python_or_skip("killed_study_resumes_without_redoing_finished_solves") else { return };
+    let dir = scratch("resume");
+    let study = write_study(&dir, 2, None);
+    let out = dir.join("out");
+    let log = dir.join("stand-in.log");
+    let env = [("STAND_IN_SECONDS", "0.12"), ("STAND_IN_LOG", log.to_str().unwrap()), ("STAND_IN_NOT_CONVERGED", "P2/CG")];
+    // first run, killed once a few solves are finished
+    let mut c = Command::new(predgait());
+    c.args(["study", "run", study.to_str().unwrap(), "--workers", "2"]);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    let mut child = c.stderr(std::process::Stdio::null()).spawn().unwrap();
+    let t0 = Instant::now();
+    while finished(&out).len() < 5 {
+        assert!(t0.elapsed() < Duration::from_secs(30), "no progress");
+        assert!(child.try_wait().unwrap().is_none(), "study finished before it could be killed");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SIGKILL to predgait only (by its id): its running stand-ins finish into tmp/ and are never committed
+    child.kill().unwrap();
+    child.wait().unwrap();
+    std::thread::sleep(Duration::from_millis(400)); // let the orphaned stand-ins end
+    let before = finished(&out);
+    assert!(before.len() >= 5 && before.len() < 32, "{} finished at the kill", before.len());
+    let status = ok(&run(&["study", "status", study.to_str().unwrap()], &[]));
+    assert!(status.contains(&format!("{} of 32 solves finished", before.len())), "{status}");
+    let calls_before = logged_ids(&log).len();
+
+    // second run: finishes the rest, redoes nothing finished
+    let o = run(&["study", "run", study.to_str().unwrap(), "--workers", "2"], &env);
+    ok(&o);
+    let after = finished(&out);
+    assert_eq!(after.len(), 32);
+    let new_calls = &logged_ids(&log)[calls_before..];
+    for id in &before {
+        assert!(!new_calls.contains(id), "{id} was finished before the kill but solved again");
+    }
+    assert_eq!(new_calls.len(), 32 - before.len(), "the re-run solves exactly the unfinished ones");
+    println!("killed after {} of 32 solves; the re-run solved the other {}", before.len(), new_calls.len());
+    // a third run has nothing to do
+    ok(&run(&["study", "run", study.to_str().unwrap()], &env));
+    assert_eq!(logged_ids(&log).len(), calls_before + new_calls.len());
+
+    // lowest-cost converged solution per model (stand-in: the data-informed guess g1 is cheaper for
+    // even-indexed models GEN, C, WC, CG; the quasi-random g0 for W, G, WG, WCG)
+    let a = analysis(&out);
+    let p1 = &a["participants"][0];
+    for (m, g) in [("GEN", 1), ("W", 0), ("C", 1), ("G", 0), ("WC", 1), ("WG", 0), ("CG", 1), ("WCG", 0)] {
+        let r = p1["models"].as_array().unwrap().iter().find(|r| r["model"] == m).unwrap();
+        assert_eq!(r["best"]["guess"], g, "{m}: {r}");
+    }
+    let p2cg = a["participants"][1]["models"].as_array().unwrap().iter().find(|r| r["model"] == "CG").unwrap();
+    assert!(p2cg["best"].is_null());
+    assert_eq!(p2cg["note"], "none of the 2 finished solves converged");
+    // Shapley for P1 (all eight models) but not for P2; efficiency holds
+    let sh = &p1["shapley"]["rmsd_sagittal"];
+    let o = &p1["outcomes"]["rmsd_sagittal"];
+    let eff = sh["W"].as_f64().unwrap() + sh["C"].as_f64().unwrap() + sh["G"].as_f64().unwrap();
+    assert!((eff - (o["WCG"].as_f64().unwrap() - o["GEN"].as_f64().unwrap())).abs() < 1e-12);
+    assert!(a["participants"][1]["shapley"].as_object().unwrap().is_empty());
+    // SPM: 2 participants × 2 legs = 4 pairs per DOF, except CG (P2 has none)
+    let spm = a["spm"].as_array().unwrap();
+    assert_eq!(spm.len(), 3 * 7, "3 sagittal DOFs × 7 models");
+    for s in spm {
+        let want = if s["model"] == "CG" { 2 } else { 4 };
+        assert_eq!(s["n_pairs"], want, "{s}");
+        assert!(s["spm"]["zstar"].as_f64().is_some(), "{s}");
+    }
+    for f in ["metrics.csv", "summary.csv", "outcomes.csv", "spm.csv", "spm_clusters.csv", "shapley.csv", "curves.csv", "selection.csv"] {
+        assert!(out.join("analysis").join(f).is_file(), "{f}");
+    }
+    assert!(out.join("report/index.html").is_file() && out.join("report/P1.html").is_file());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn failed_solves_are_reported_and_retried() {
+    let Some(()) = python_or_skip("failed_solves_are_reported_and_retried") else { return };
+    let dir = scratch("failed");
+    let study = write_study(&dir, 1, Some(&["GEN", "W"]));
+    let s = study.to_str().unwrap();
+    let o = run(&["study", "run", s], &[("STAND_IN_FAIL", "W")]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("2 solves failed"), "{}", String::from_utf8_lossy(&o.stderr));
+    let st: Value = serde_json::from_str(&ok(&run(&["study", "status", s, "--json"], &[]))).unwrap();
+    let states: Vec<&str> = st.as_array().unwrap().iter().map(|x| x["state"].as_str().unwrap()).collect();
+    assert_eq!(states, ["finished", "finished", "failed", "failed"]);
+    assert!(st[2]["note"].as_str().unwrap().contains("STAND_IN_FAIL"), "{}", st[2]);
+    ok(&run(&["study", "run", s], &[]));
+    assert_eq!(finished(&dir.join("out")).len(), 4);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn study_file_errors_name_file_and_key() {
+    let dir = scratch("errors");
+    let study = write_study(&dir, 1, None);
+    let text = std::fs::read_to_string(&study).unwrap();
+    for (edit, msg) in [
+        (text.replace("guesses = [\"quasi-random\", \"measured\"]", "guesses = [\"quasi-random\"]"), "study.guesses: the seed solves every model from at least 2"),
+        (text.replace("mesh = 40", "mesh = 40\nmeshh = 3"), "study.meshh: unknown key"),
+        (text.replace("mesh = 40", "mesh = \"forty\""), "study.mesh: expected an integer"),
+        (text.replace("[study]", "[study]\nmodels = [\"W\", \"X\"]"), "study.models: unknown model 'X'"),
+    ] {
+        std::fs::write(&study, edit).unwrap();
+        let o = run(&["study", "status", study.to_str().unwrap()], &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("study.toml") && err.contains(msg), "{err}");
+    }
+    std::fs::write(&study, &text).unwrap();
+    let p = dir.join("P1.toml");
+    let pt = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(&p, pt.replace("right = [0.1, 1.2, 2.3]", "right = [0.1, 1.2, 9.5]")).unwrap();
+    let o = run(&["study", "collect", study.to_str().unwrap()], &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("P1.toml") && err.contains("right heel strike at 9.5 s is outside the trial"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn chromium() -> Option<&'static str> {
+    ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success()))
+}
+
+/// Run a headless browser with a time limit; returns (success, stdout). Output goes through files
+/// (a full pipe would block the browser while we wait).
+fn headless(browser: &str, args: &[&str], scratch: &std::path::Path) -> (bool, String) {
+    let (out, err) = (scratch.join("browser.out"), scratch.join("browser.err"));
+    let mut child = Command::new(browser)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--no-first-run"])
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::fs::File::create(&out).unwrap())
+        .stderr(std::fs::File::create(&err).unwrap())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if t0.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{browser} did not finish in 60 s: {}", std::fs::read_to_string(&err).unwrap_or_default());
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    if !status.success() {
+        eprintln!("{browser}: {}", std::fs::read_to_string(&err).unwrap_or_default());
+    }
+    (status.success(), std::fs::read_to_string(&out).unwrap_or_default())
+}
+
+#[test]
+fn report_renders_in_headless_chromium() {
+    let Some(()) = python_or_skip("report_renders_in_headless_chromium") else { return };
+    let Some(browser) = chromium() else {
+        println!("SKIP report_renders_in_headless_chromium: chromium not installed (scripts/setup.sh installs it)");
+        return;
+    };
+    let dir = scratch("report");
+    let study = write_study(&dir, 2, None);
+    ok(&run(&["study", "run", study.to_str().unwrap()], &[]));
+    let index = dir.join("out/report/index.html");
+    let page = dir.join("out/report/P1.html");
+    for (html, svgs, marks) in [(&index, 3 * 7 + 2, ["class=\"threshold\"", "class=\"bar\""]), (&page, 6 + 2, ["class=\"band\"", "class=\"bar\""])] {
+        let url = format!("file://{}", html.display());
+        let (success, dom) = headless(browser, &["--dump-dom", &url], &dir);
+        assert!(success && dom.contains("</html>"), "{browser} --dump-dom failed");
+        // the browser parsed every chart: (SPM 3 DOFs × 7 models | 6 kinematics plots) + Shapley charts of
+        // the 2 sagittal outcomes (a 2D model has no non-sagittal DOF)
+        assert_eq!(dom.matches("<svg").count(), svgs, "{}", html.display());
+        assert!(dom.contains("class=\"curve\"") && marks.iter().all(|m| dom.contains(m)), "{}", html.display());
+        let png = dir.join("shot.png");
+        let (success, _) = headless(browser, &["--window-size=1400,2000", &format!("--screenshot={}", png.display()), &url], &dir);
+        let bytes = std::fs::read(&png).unwrap_or_default();
+        assert!(success && bytes.starts_with(b"\x89PNG") && bytes.len() > 20_000, "screenshot of {}: {} bytes", html.display(), bytes.len());
+        println!("{}: {svgs} SVG charts in the DOM, screenshot {} bytes", html.display(), bytes.len());
+        std::fs::remove_file(&png).ok();
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install what predgait needs on a fresh Debian machine (idempotent):
 # a Rust toolchain is expected (cargo); python3 + pip fetch the registry models;
-# IPOPT comes from Debian (coinor-libipopt-dev, libopenblas-dev, pkg-config).
+# IPOPT comes from Debian (coinor-libipopt-dev, libopenblas-dev, pkg-config); slurm-wlm, munge and
+# chromium serve the study tests.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 need_apt=()
@@ -12,6 +13,11 @@ command -v cc >/dev/null || need_apt+=(gcc)
 dpkg -s coinor-libipopt-dev >/dev/null 2>&1 || need_apt+=(coinor-libipopt-dev)
 dpkg -s libopenblas-dev >/dev/null 2>&1 || need_apt+=(libopenblas-dev)
 command -v pkg-config >/dev/null || need_apt+=(pkg-config)
+# The study's integration tests: a single-node Slurm (scripts/slurm-local.sh) and headless Chromium
+# rendering the HTML report (~25 s to install together).
+dpkg -s slurm-wlm >/dev/null 2>&1 || need_apt+=(slurm-wlm)
+dpkg -s munge >/dev/null 2>&1 || need_apt+=(munge)
+command -v chromium >/dev/null || need_apt+=(chromium)
 if ((${#need_apt[@]})); then
   if [[ $(id -u) -ne 0 ]]; then SUDO=sudo; else SUDO=; fi
   $SUDO apt-get update -qq

@@ -1,0 +1,84 @@
+//! The study on the CP child BCN_CP1 (../shared): its measured IK trials cut into gait cycles, eight
+//! models solved from two guesses each by the deterministic stand-in solver (a test double for
+//! `predgait personalize` / `simulate`; GEO and the real optimizer are not involved), from a clean
+//! folder to the report. Skips (SKIP line) without ../shared.
+//!
+//! The two trials each hold one stride cut at heel strike by the lab: CP4_T0_10_L_IK.mot runs from
+//! a left heel strike (1.59 s) to the next (2.86 s), CP4_T0_10_R_IK.mot from a right heel strike
+//! (2.21 s) to the next (3.46 s) — the pelvis travels 1.41 m in 1.27 s (1.11 m/s; the imposed speed
+//! is 1.124 m/s), and each starts near its side's peak hip flexion.
+
+mod support;
+
+use serde_json::Value;
+use std::path::PathBuf;
+use support::*;
+
+fn shared() -> Option<PathBuf> {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/cp/BCN_CP1");
+    d.join("CP4_T0_10_L_IK.mot").is_file().then_some(d)
+}
+
+#[test]
+fn bcn_cp1_study_from_clean_folder_to_report() {
+    let name = "bcn_cp1_study_from_clean_folder_to_report";
+    let Some(data) = shared() else {
+        println!("SKIP {name}: ../shared/data/cp/BCN_CP1 not found");
+        return;
+    };
+    let Some(()) = python_or_skip(name) else { return };
+    let dir = scratch("bcn");
+    let (l, r) = (data.join("CP4_T0_10_L_IK.mot"), data.join("CP4_T0_10_R_IK.mot"));
+    std::fs::write(
+        dir.join("BCN_CP1.toml"),
+        format!(
+            "[participant]\nid = \"BCN_CP1\"\nmodel = \"{m}\"\nexam = \"{e}\"\nspeed = 1.124\ngait = [\"{l}\", \"{r}\"]\n\n\
+             [gait_events.\"{l}\"]\nleft = [1.59, 2.86]\n\n[gait_events.\"{r}\"]\nright = [2.21, 3.46]\n",
+            m = data.join("../../../models/cp/BCN_CP1_PredSim.osim").display(),
+            e = data.join("CE_BCN_CP1.xlsx").display(),
+            l = l.display(),
+            r = r.display()
+        ),
+    )
+    .unwrap();
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "[study]\nname = \"BCN_CP1 (stand-in solver)\"\nparticipants = [\"BCN_CP1.toml\"]\nout = \"out\"\n\
+             guesses = [\"quasi-random\", \"measured\"]\nmesh = 50\nsolver = [\"python3\", \"{}\"]\n",
+            stand_in().display()
+        ),
+    )
+    .unwrap();
+    let s = study.to_str().unwrap();
+    ok(&run(&["study", "run", s], &[]));
+    assert_eq!(finished(&dir.join("out")).len(), 16);
+    let a: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/analysis/analysis.json")).unwrap()).unwrap();
+    let p = &a["participants"][0];
+    // measured: one stride per side, the 2D model's three sagittal DOFs; 0 % and 100 % are the first
+    // and last frames of the trial (knee flexion = −knee_angle)
+    let measured = p["measured"].as_array().unwrap();
+    assert_eq!(measured.len(), 6);
+    let curve = |dof: &str, side: &str| measured.iter().find(|m| m["dof"] == dof && m["side"] == side).unwrap();
+    let knee_l = curve("knee_flexion", "left");
+    assert_eq!(knee_l["n_strides"], 1);
+    assert!(knee_l["sd"].is_null());
+    let mean: Vec<f64> = knee_l["mean"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(mean.len(), 101);
+    assert!((mean[0] - 17.73385090).abs() < 1e-9 && (mean[100] - 30.44561095).abs() < 1e-9, "{} {}", mean[0], mean[100]);
+    let hip_r = curve("hip_flexion", "right");
+    assert!((hip_r["mean"][0].as_f64().unwrap() - 21.84792484).abs() < 1e-9);
+    // agreement for all 8 models × 3 DOFs × 2 sides, SPM per DOF (2 pairs: the legs), Shapley
+    assert_eq!(p["metrics"].as_array().unwrap().len(), 48);
+    assert_eq!(a["spm"].as_array().unwrap().len(), 21);
+    assert!(a["spm"].as_array().unwrap().iter().all(|x| x["n_pairs"] == 2 && x["spm"]["df"] == 1.0));
+    assert!(p["shapley"]["rmsd_sagittal"]["W"].is_number());
+    assert!(dir.join("out/report/BCN_CP1.html").is_file());
+    println!(
+        "BCN_CP1: GEN sagittal RMSD {:.2}°, r {:.3} (stand-in predictions vs measured)",
+        p["outcomes"]["rmsd_sagittal"]["GEN"].as_f64().unwrap(),
+        p["outcomes"]["r_sagittal"]["GEN"].as_f64().unwrap()
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -30,7 +30,9 @@ fn slurm_array_runs_study_tasks_to_completion() {
                 println!("SKIP {name}: {}", String::from_utf8_lossy(&o.stderr).trim());
                 return;
             }
-            _ => panic!("scripts/slurm-local.sh start failed:\n{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)),
+            _ => {
+                panic!("scripts/slurm-local.sh start failed:\n{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+            }
         }
     }
     let conf = cluster.join("slurm.conf");

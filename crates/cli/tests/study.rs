@@ -128,7 +128,10 @@ fn study_file_errors_name_file_and_key() {
     let study = write_study(&dir, 1, None);
     let text = std::fs::read_to_string(&study).unwrap();
     for (edit, msg) in [
-        (text.replace("guesses = [\"quasi-random\", \"measured\"]", "guesses = [\"quasi-random\"]"), "study.guesses: the seed solves every model from at least 2"),
+        (
+            text.replace("guesses = [\"quasi-random\", \"measured\"]", "guesses = [\"quasi-random\"]"),
+            "study.guesses: the seed solves every model from at least 2",
+        ),
         (text.replace("mesh = 40", "mesh = 40\nmeshh = 3"), "study.meshh: unknown key"),
         (text.replace("mesh = 40", "mesh = \"forty\""), "study.mesh: expected an integer"),
         (text.replace("[study]", "[study]\nmodels = [\"W\", \"X\"]"), "study.models: unknown model 'X'"),
@@ -149,7 +152,9 @@ fn study_file_errors_name_file_and_key() {
 }
 
 fn chromium() -> Option<&'static str> {
-    ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success()))
+    ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success()))
 }
 
 /// Run a headless browser with a time limit; returns (success, stdout). Output goes through files
@@ -194,7 +199,9 @@ fn report_renders_in_headless_chromium() {
     ok(&run(&["study", "run", study.to_str().unwrap()], &[]));
     let index = dir.join("out/report/index.html");
     let page = dir.join("out/report/P1.html");
-    for (html, svgs, marks) in [(&index, 3 * 7 + 2, ["class=\"threshold\"", "class=\"bar\""]), (&page, 6 + 2, ["class=\"band\"", "class=\"bar\""])] {
+    for (html, svgs, marks) in
+        [(&index, 3 * 7 + 2, ["class=\"threshold\"", "class=\"bar\""]), (&page, 6 + 2, ["class=\"band\"", "class=\"bar\""])]
+    {
         let url = format!("file://{}", html.display());
         let (success, dom) = headless(browser, &["--dump-dom", &url], &dir);
         assert!(success && dom.contains("</html>"), "{browser} --dump-dom failed");
@@ -205,7 +212,12 @@ fn report_renders_in_headless_chromium() {
         let png = dir.join("shot.png");
         let (success, _) = headless(browser, &["--window-size=1400,2000", &format!("--screenshot={}", png.display()), &url], &dir);
         let bytes = std::fs::read(&png).unwrap_or_default();
-        assert!(success && bytes.starts_with(b"\x89PNG") && bytes.len() > 20_000, "screenshot of {}: {} bytes", html.display(), bytes.len());
+        assert!(
+            success && bytes.starts_with(b"\x89PNG") && bytes.len() > 20_000,
+            "screenshot of {}: {} bytes",
+            html.display(),
+            bytes.len()
+        );
         println!("{}: {svgs} SVG charts in the DOM, screenshot {} bytes", html.display(), bytes.len());
         std::fs::remove_file(&png).ok();
     }

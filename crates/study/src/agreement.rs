@@ -62,12 +62,7 @@ pub struct MedianIqr {
 
 impl MedianIqr {
     pub fn of(values: &[f64]) -> Option<MedianIqr> {
-        Some(MedianIqr {
-            median: quantile(values, 0.5)?,
-            q1: quantile(values, 0.25)?,
-            q3: quantile(values, 0.75)?,
-            n: values.len(),
-        })
+        Some(MedianIqr { median: quantile(values, 0.5)?, q1: quantile(values, 0.25)?, q3: quantile(values, 0.75)?, n: values.len() })
     }
 
     pub fn iqr(&self) -> f64 {

@@ -121,11 +121,8 @@ fn pick_best(study: &Study, store: &Store, participant: &str, model: &str) -> Re
 }
 
 fn plane_mean(metrics: &[Metric], model: &str, plane: Plane, f: impl Fn(&Metric) -> Option<f64>) -> Option<f64> {
-    let v: Vec<f64> = metrics
-        .iter()
-        .filter(|m| m.model == model && crate::dofs::dof(m.dof).is_some_and(|d| d.plane == plane))
-        .filter_map(f)
-        .collect();
+    let v: Vec<f64> =
+        metrics.iter().filter(|m| m.model == model && crate::dofs::dof(m.dof).is_some_and(|d| d.plane == plane)).filter_map(f).collect();
     mean(&v)
 }
 
@@ -140,7 +137,13 @@ fn analyse_participant(study: &Study, store: &Store, p: &crate::participant::Par
         let Some(curves) = &mr.curves else { continue };
         for ((dof, side), meas) in &measured.curves {
             if let Some(sim) = curves.get(&(*dof, *side)) {
-                metrics.push(Metric { model: mr.model.clone(), dof, side: *side, rmsd: rmsd(sim, &meas.mean), r: pearson_r(sim, &meas.mean) });
+                metrics.push(Metric {
+                    model: mr.model.clone(),
+                    dof,
+                    side: *side,
+                    rmsd: rmsd(sim, &meas.mean),
+                    r: pearson_r(sim, &meas.mean),
+                });
             }
         }
     }
@@ -190,7 +193,8 @@ fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64) ->
         }
     }
     let n_pairs = a.len();
-    let with_both = parts.iter().filter(|p| ["GEN", model].iter().all(|m| p.models.iter().any(|r| r.model == *m && r.curves.is_some()))).count();
+    let with_both =
+        parts.iter().filter(|p| ["GEN", model].iter().all(|m| p.models.iter().any(|r| r.model == *m && r.curves.is_some()))).count();
     let result = if with_both == 0 {
         Err(format!("no participant has solutions of both GEN and {model}"))
     } else {
@@ -202,8 +206,7 @@ fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64) ->
 /// Analyse a study from its store (solves need not all be finished: what is missing is reported).
 pub fn analyse(study: &Study) -> Result<StudyAnalysis, String> {
     let store = Store { root: study.out.clone() };
-    let participants =
-        study.participants.iter().map(|p| analyse_participant(study, &store, p)).collect::<Result<Vec<_>, String>>()?;
+    let participants = study.participants.iter().map(|p| analyse_participant(study, &store, p)).collect::<Result<Vec<_>, String>>()?;
     let mut summary = Vec::new();
     let mut medians: BTreeMap<&'static str, BTreeMap<String, f64>> = BTreeMap::new();
     for o in OUTCOMES {

@@ -36,9 +36,13 @@ impl CommandExecutor {
     }
 }
 
-/// The last lines of a log, for error messages.
+/// The gist of a log for error messages: its lines mentioning an error, else its last lines.
 fn tail(log: &Path, lines: usize) -> String {
     let text = std::fs::read_to_string(log).unwrap_or_default();
+    let errors: Vec<&str> = text.lines().filter(|l| l.to_ascii_lowercase().contains("error")).take(lines).collect();
+    if !errors.is_empty() {
+        return errors.join("\n");
+    }
     let v: Vec<&str> = text.lines().collect();
     v[v.len().saturating_sub(lines)..].join("\n")
 }
@@ -58,13 +62,7 @@ impl Executor for CommandExecutor {
         if status.success() {
             Ok(())
         } else {
-            Err(format!(
-                "`{} {}` failed ({status}); log {}:\n{}",
-                self.describe(),
-                args.join(" "),
-                log.display(),
-                tail(log, 8)
-            ))
+            Err(format!("`{} {}` failed ({status}); log {}:\n{}", self.describe(), args.join(" "), log.display(), tail(log, 8)))
         }
     }
 

@@ -113,9 +113,8 @@ pub fn mean_sd(strides: &[Vec<f64>]) -> MeanSd {
     let n = strides.len();
     let m = strides[0].len();
     let mean: Vec<f64> = (0..m).map(|j| strides.iter().map(|s| s[j]).sum::<f64>() / n as f64).collect();
-    let sd = (n >= 2).then(|| {
-        (0..m).map(|j| (strides.iter().map(|s| (s[j] - mean[j]).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()).collect()
-    });
+    let sd =
+        (n >= 2).then(|| (0..m).map(|j| (strides.iter().map(|s| (s[j] - mean[j]).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()).collect());
     MeanSd { mean, sd, n_strides: n }
 }
 

@@ -44,7 +44,8 @@ pub fn read_participant(path: &Path) -> Result<Participant, String> {
     if speed <= 0.0 {
         return Err(format!("{file}: participant.speed: must be positive, found {speed}"));
     }
-    let gait = tu::strings(p, "gait", "participant", path)?.ok_or_else(|| format!("{file}: participant.gait: missing (measured IK trials)"))?;
+    let gait =
+        tu::strings(p, "gait", "participant", path)?.ok_or_else(|| format!("{file}: participant.gait: missing (measured IK trials)"))?;
     if gait.is_empty() {
         return Err(format!("{file}: participant.gait: no trials"));
     }
@@ -57,7 +58,10 @@ pub fn read_participant(path: &Path) -> Result<Participant, String> {
     let mut trials = Vec::new();
     for g in &gait {
         let sec = format!("gait_events.\"{g}\"");
-        let e = events.get(g).and_then(|v| v.as_table()).ok_or_else(|| format!("{file}: {sec}: missing (left = […], right = […] heel strikes)"))?;
+        let e = events
+            .get(g)
+            .and_then(|v| v.as_table())
+            .ok_or_else(|| format!("{file}: {sec}: missing (left = […], right = […] heel strikes)"))?;
         tu::check_keys(e, &["left", "right"], &sec, path)?;
         let side = |k: &str| -> Result<Vec<f64>, String> {
             match e.get(k) {

@@ -67,8 +67,7 @@ pub fn predicted_curves(dir: &Path) -> Result<Curves, String> {
         for dof in DOFS.iter() {
             if let Some(c) = kin.column(&dof.coordinate_for(side)) {
                 let v: Vec<f64> = kin.series(c).iter().map(|x| dof.sign * scale * x).collect();
-                let curve =
-                    (0..CYCLE_NODES).map(|i| periodic_interp(&kt, &v, hs + period * i as f64 / (CYCLE_NODES - 1) as f64)).collect();
+                let curve = (0..CYCLE_NODES).map(|i| periodic_interp(&kt, &v, hs + period * i as f64 / (CYCLE_NODES - 1) as f64)).collect();
                 curves.insert((dof.key, side), curve);
             }
         }

@@ -193,7 +193,10 @@ fn shapley_section(title: &str, map: &std::collections::BTreeMap<&'static str, S
     if map.is_empty() {
         return format!("<h2>{}</h2><p class=\"note\">Shapley values need all eight models with a converged solution.</p>", esc(title));
     }
-    let mut s = format!("<h2>{}</h2><p>Main effects (Shapley values; they sum to WCG − GEN) and pair interaction indices.</p><div class=\"grid\">", esc(title));
+    let mut s = format!(
+        "<h2>{}</h2><p>Main effects (Shapley values; they sum to WCG − GEN) and pair interaction indices.</p><div class=\"grid\">",
+        esc(title)
+    );
     for (o, r) in map {
         let unit = if o.starts_with("rmsd") { "°" } else { "" };
         let bars: Vec<(String, f64)> = [("W", r.w), ("C", r.c), ("G", r.g), ("WC", r.pairs.wc), ("WG", r.pairs.wg), ("CG", r.pairs.cg)]
@@ -357,7 +360,8 @@ fn spm_section(a: &StudyAnalysis) -> String {
                 s += "</div>";
             }
             Err(e) => {
-                let _ = write!(s, "<div><h3>{}</h3><p class=\"note\">not computed ({} pairs): {}</p></div>", esc(&title), r.n_pairs, esc(e));
+                let _ =
+                    write!(s, "<div><h3>{}</h3><p class=\"note\">not computed ({} pairs): {}</p></div>", esc(&title), r.n_pairs, esc(e));
             }
         }
     }
@@ -368,7 +372,12 @@ fn study_page(a: &StudyAnalysis) -> String {
     let mut b = String::from("<h2>Participants</h2><ul>");
     for p in &a.participants {
         let _ = write!(b, "<li><a href=\"{}.html\">{}</a>", esc(&p.id), esc(&p.id));
-        let missing: Vec<String> = p.models.iter().filter(|m| m.curves.is_none()).map(|m| format!("{}: {}", m.model, m.note.clone().unwrap_or_default())).collect();
+        let missing: Vec<String> = p
+            .models
+            .iter()
+            .filter(|m| m.curves.is_none())
+            .map(|m| format!("{}: {}", m.model, m.note.clone().unwrap_or_default()))
+            .collect();
         if !missing.is_empty() {
             let _ = write!(b, " <span class=\"note\">({})</span>", esc(&missing.join("; ")));
         }

@@ -15,7 +15,11 @@ use std::time::Instant;
 pub enum Outcome {
     /// Already finished in the store.
     Skipped,
-    Solved { converged: bool, objective: Option<f64>, seconds: f64 },
+    Solved {
+        converged: bool,
+        objective: Option<f64>,
+        seconds: f64,
+    },
     /// The solver command failed or broke its output contract (retried on the next run).
     Failed(String),
 }
@@ -236,4 +240,3 @@ pub fn status(study: &Study) -> Result<Vec<SolveStatus>, String> {
     }
     Ok(v)
 }
-

@@ -35,7 +35,11 @@ pub fn array_script(exe: &Path, study: &Path, n_tasks: usize, log_dir: &Path, o:
         s += &format!("#SBATCH --time={t}\n");
     }
     s += "set -eu\n";
-    s += &format!("exec {} study task {} \"$SLURM_ARRAY_TASK_ID\"\n", quote(&exe.display().to_string()), quote(&study.display().to_string()));
+    s += &format!(
+        "exec {} study task {} \"$SLURM_ARRAY_TASK_ID\"\n",
+        quote(&exe.display().to_string()),
+        quote(&study.display().to_string())
+    );
     s
 }
 

@@ -147,7 +147,12 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         a.extend(["--max-iter".into(), m.to_string()]);
     }
     if study.pass_personalization {
-        a.extend(["--personalization".into(), pdir.join("personalization.json").display().to_string(), "--variant".into(), s.model.clone()]);
+        a.extend([
+            "--personalization".into(),
+            pdir.join("personalization.json").display().to_string(),
+            "--variant".into(),
+            s.model.clone(),
+        ]);
     }
     Ok(a)
 }

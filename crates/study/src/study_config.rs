@@ -73,7 +73,8 @@ pub fn read_study(path: &Path) -> Result<Study, String> {
     let s = tu::table(&doc, "study", path)?.ok_or_else(|| format!("{file}: missing [study] table"))?;
     tu::check_keys(s, &STUDY_KEYS, "study", path)?;
     let missing = |k: &str| format!("{file}: study.{k}: missing");
-    let name = tu::string(s, "name", "study", path)?.unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+    let name = tu::string(s, "name", "study", path)?
+        .unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
     let plist = tu::strings(s, "participants", "study", path)?.ok_or_else(|| missing("participants"))?;
     if plist.is_empty() {
         return Err(format!("{file}: study.participants: no participants"));

@@ -112,7 +112,11 @@ impl LinePlot {
             H + 16.0 * self.legend.len().div_ceil(3) as f64,
             H + 16.0 * self.legend.len().div_ceil(3) as f64
         );
-        s += &format!("<text x=\"{}\" y=\"16\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">{}</text>", W / 2.0, esc(&self.title));
+        s += &format!(
+            "<text x=\"{}\" y=\"16\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">{}</text>",
+            W / 2.0,
+            esc(&self.title)
+        );
         // grid and axes
         let mut y = y0;
         while y <= y1 + 1e-9 * ystep {
@@ -149,7 +153,10 @@ impl LinePlot {
                 Item::Band { x, lo, hi, color } => {
                     let mut pts: Vec<String> = x.iter().zip(hi).map(|(x, y)| format!("{:.1},{:.1}", px(*x), py(*y))).collect();
                     pts.extend(x.iter().zip(lo).rev().map(|(x, y)| format!("{:.1},{:.1}", px(*x), py(*y))));
-                    s += &format!("<polygon class=\"band\" points=\"{}\" fill=\"{color}\" fill-opacity=\"0.35\" stroke=\"none\"/>", pts.join(" "));
+                    s += &format!(
+                        "<polygon class=\"band\" points=\"{}\" fill=\"{color}\" fill-opacity=\"0.35\" stroke=\"none\"/>",
+                        pts.join(" ")
+                    );
                 }
                 Item::Line { x, y, color, dash, width } => {
                     let pts: Vec<String> = x.iter().zip(y).map(|(x, y)| format!("{:.1},{:.1}", px(*x), py(*y))).collect();
@@ -199,11 +206,21 @@ pub fn bar_chart(title: &str, unit: &str, bars: &[(String, f64)]) -> String {
         let (a, b) = (px(0.0).min(px(*v)), px(0.0).max(px(*v)));
         let color = if *v >= 0.0 { "#c0504d" } else { "#4f81bd" };
         s += &format!("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", l - 6.0, y + 14.0, esc(label));
-        s += &format!("<rect class=\"bar\" x=\"{a:.1}\" y=\"{y:.1}\" width=\"{:.1}\" height=\"{}\" fill=\"{color}\"/>", (b - a).max(0.5), row - 6.0);
+        s += &format!(
+            "<rect class=\"bar\" x=\"{a:.1}\" y=\"{y:.1}\" width=\"{:.1}\" height=\"{}\" fill=\"{color}\"/>",
+            (b - a).max(0.5),
+            row - 6.0
+        );
         s += &format!("<text x=\"{:.1}\" y=\"{}\">{}</text>", b + 4.0, y + 14.0, esc(&format!("{v:.3} {unit}")));
     }
     s += &format!("<line x1=\"{:.1}\" x2=\"{:.1}\" y1=\"{MT}\" y2=\"{}\" stroke=\"#444\"/>", px(0.0), px(0.0), h - 20.0);
-    s += &format!("<text x=\"{l}\" y=\"{}\">{}</text><text x=\"{r}\" y=\"{}\" text-anchor=\"end\">{}</text>", h - 6.0, num(lo), h - 6.0, num(hi));
+    s += &format!(
+        "<text x=\"{l}\" y=\"{}\">{}</text><text x=\"{r}\" y=\"{}\" text-anchor=\"end\">{}</text>",
+        h - 6.0,
+        num(lo),
+        h - 6.0,
+        num(hi)
+    );
     s + "</svg>"
 }
 

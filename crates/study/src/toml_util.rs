@@ -79,9 +79,7 @@ pub fn strings(t: &Table, key: &str, section: &str, file: &Path) -> Result<Optio
 pub fn numbers(v: &toml::Value, what: &str, file: &Path) -> Result<Vec<f64>, String> {
     let bad = || format!("{}: {what}: expected an array of numbers, found {v}", file.display());
     let a = v.as_array().ok_or_else(bad)?;
-    a.iter()
-        .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)).filter(|x| x.is_finite()).ok_or_else(bad))
-        .collect()
+    a.iter().map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)).filter(|x| x.is_finite()).ok_or_else(bad)).collect()
 }
 
 /// A path written in `file`, relative to the folder of `file` unless absolute.

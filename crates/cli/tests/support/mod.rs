@@ -34,18 +34,19 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// A measured IK trial (degrees, 100 Hz, 3 s, gait2392 names) with right heel strikes at 0.1, 1.2,
+/// A measured IK trial (degrees, 100 Hz, 3 s, the 2D gait1018 / BCN coordinate names) with right heel strikes at 0.1, 1.2,
 /// 2.3 s and left ones at 0.65, 1.75, 2.85 s: two strides per side, a little stride-to-stride variation.
 pub fn write_trial(path: &Path, seed: f64) {
-    let mut s = String::from("Coordinates\nversion=1\nnRows=301\nnColumns=8\ninDegrees=yes\nendheader\n");
-    s += "time\tpelvis_tilt\thip_flexion_l\thip_flexion_r\tknee_angle_l\tknee_angle_r\tankle_angle_l\tankle_angle_r\n";
+    let mut s = String::from("Coordinates\nversion=1\nnRows=301\nnColumns=11\ninDegrees=yes\nendheader\n");
+    s += "time\tpelvis_tilt\tpelvis_tx\tpelvis_ty\thip_flexion_l\thip_flexion_r\tknee_angle_l\tknee_angle_r\tankle_angle_l\tankle_angle_r\tlumbar_extension\n";
     for i in 0..=300 {
         let t = i as f64 * 0.01;
         let w = |t0: f64| 2.0 * std::f64::consts::PI * (t - t0) / 1.1;
         let var = 1.5 * (0.7 * t + seed).sin();
         let (wr, wl) = (w(0.1), w(0.65));
         s += &format!(
-            "{t:.4}\t-4\t{:.6}\t{:.6}\t{:.6}\t{:.6}\t{:.6}\t{:.6}\n",
+            "{t:.4}\t-4\t{:.4}\t0.92\t{:.6}\t{:.6}\t{:.6}\t{:.6}\t{:.6}\t{:.6}\t0\n",
+            1.2 * t,
             12.0 + 24.0 * wl.cos() + var,
             11.0 + 23.0 * wr.cos() + var,
             -(28.0 - 22.0 * (wl + 0.5).cos() + var),
@@ -72,7 +73,8 @@ pub fn write_study(dir: &Path, n: usize, models: Option<&[&str]>) -> PathBuf {
         .unwrap();
         list.push(format!("\"{id}.toml\""));
     }
-    let models = models.map(|m| format!("models = [{}]\n", m.iter().map(|x| format!("\"{x}\"")).collect::<Vec<_>>().join(", "))).unwrap_or_default();
+    let models =
+        models.map(|m| format!("models = [{}]\n", m.iter().map(|x| format!("\"{x}\"")).collect::<Vec<_>>().join(", "))).unwrap_or_default();
     let study = dir.join("study.toml");
     std::fs::write(
         &study,

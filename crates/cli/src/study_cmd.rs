@@ -55,6 +55,7 @@ fn run_cmd(args: &Args) -> Result<(), String> {
     eprintln!("study {}: {n} solves, {workers} workers, results in {}", study.name, study.out.display());
     let progress = |e: Event| match e {
         Event::Started { spec, index, total } => eprintln!("[{}/{total}] {} started", index + 1, spec.id()),
+        Event::Running { spec, last_line, seconds } => eprintln!("      {} running {seconds:.0} s: {last_line}", spec.id()),
         Event::Finished { spec, index, total, outcome } => {
             if *outcome != Outcome::Skipped {
                 eprintln!("[{}/{total}] {} {}", index + 1, spec.id(), outcome_text(outcome));

@@ -197,6 +197,14 @@ fn report_renders_in_headless_chromium() {
     let dir = scratch("report");
     let study = write_study(&dir, 2, None);
     ok(&run(&["study", "run", study.to_str().unwrap()], &[]));
+    spm_wiring_matches_the_stats_command(&dir);
+    // a re-run with other settings is refused: finished solves would not match them
+    let text = std::fs::read_to_string(&study).unwrap();
+    std::fs::write(&study, text.replace("mesh = 40", "mesh = 41")).unwrap();
+    let o = run(&["study", "run", study.to_str().unwrap()], &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("finished with other settings") && err.contains("\"mesh\":40"), "{err}");
+    std::fs::write(&study, text).unwrap();
     let index = dir.join("out/report/index.html");
     let page = dir.join("out/report/P1.html");
     for (html, svgs, marks) in
@@ -222,4 +230,40 @@ fn report_renders_in_headless_chromium() {
         std::fs::remove_file(&png).ok();
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The analysis' SPM of GEN vs W at hip flexion equals `predgait stats spm-paired` (spm1d-tested) on
+/// |GEN − measured| and |W − measured| rebuilt from analysis.json, one row per participant and leg.
+fn spm_wiring_matches_the_stats_command(dir: &std::path::Path) {
+    let a = analysis(&dir.join("out"));
+    let floats = |v: &Value| -> Vec<f64> { v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    let (mut ra, mut rb) = (String::new(), String::new());
+    for p in a["participants"].as_array().unwrap() {
+        for side in ["left", "right"] {
+            let meas = p["measured"].as_array().unwrap().iter().find(|m| m["dof"] == "hip_flexion" && m["side"] == side).unwrap();
+            let meas = floats(&meas["mean"]);
+            let curve = |model: &str| {
+                let m = p["models"].as_array().unwrap().iter().find(|m| m["model"] == model).unwrap();
+                floats(&m["curves"].as_array().unwrap().iter().find(|c| c["dof"] == "hip_flexion" && c["side"] == side).unwrap()["angles"])
+            };
+            let dev = |c: Vec<f64>| c.iter().zip(&meas).map(|(x, y)| format!("{:.17e}", (x - y).abs())).collect::<Vec<_>>().join(",");
+            ra += &(dev(curve("GEN")) + "\n");
+            rb += &(dev(curve("W")) + "\n");
+        }
+    }
+    std::fs::write(dir.join("a.csv"), ra).unwrap();
+    std::fs::write(dir.join("b.csv"), rb).unwrap();
+    let o = ok(&run(
+        &["stats", "spm-paired", "--a", dir.join("a.csv").to_str().unwrap(), "--b", dir.join("b.csv").to_str().unwrap(), "--json"],
+        &[],
+    ));
+    let cli: Value = serde_json::from_str(&o).unwrap();
+    let ours = a["spm"].as_array().unwrap().iter().find(|s| s["model"] == "W" && s["dof"] == "hip_flexion").unwrap();
+    assert_eq!(ours["n_pairs"], 4);
+    let (t1, t2) = (floats(&ours["spm"]["t"]), floats(&cli["t"]));
+    let worst = t1.iter().zip(&t2).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-9, "SPM{{t}} differs from the stats command by {worst}");
+    let (z1, z2) = (ours["spm"]["zstar"].as_f64().unwrap(), cli["zstar"].as_f64().unwrap());
+    assert!((z1 - z2).abs() < 1e-9 * z2.abs(), "t* {z1} vs {z2}");
+    println!("SPM wiring: GEN vs W hip flexion, 4 pairs, t equal to `stats spm-paired` within {worst:.1e}");
 }

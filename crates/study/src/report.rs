@@ -346,9 +346,15 @@ fn spm_section(a: &StudyAnalysis) -> String {
                 for c in &inf.clusters {
                     plot.xspan(c.endpoints[0] * scale, c.endpoints[1] * scale, "#ff9900");
                 }
-                plot.hline(inf.zstar, "#c00", true);
-                plot.hline(-inf.zstar, "#c00", true);
-                plot.line(&x, &inf.t, "#000", false, 1.5, &format!("SPM{{t}}, t* = {:.2}", inf.zstar));
+                // a threshold far beyond the field (few pairs, e.g. df = 1) would flatten SPM{t}: say so instead
+                let tmax = inf.t.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+                let on_scale = inf.zstar <= 3.0 * tmax.max(1.0);
+                if on_scale {
+                    plot.hline(inf.zstar, "#c00", true);
+                    plot.hline(-inf.zstar, "#c00", true);
+                }
+                let label = format!("SPM{{t}}, t* = ±{:.2}{}", inf.zstar, if on_scale { "" } else { " (off scale)" });
+                plot.line(&x, &inf.t, "#000", false, 1.5, &label);
                 s += "<div>";
                 s += &plot.render();
                 if inf.clusters.is_empty() {

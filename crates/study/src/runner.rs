@@ -27,8 +27,31 @@ pub enum Outcome {
 /// Progress events for a display.
 #[derive(Debug, Clone)]
 pub enum Event<'a> {
-    Started { spec: &'a SolveSpec, index: usize, total: usize },
-    Finished { spec: &'a SolveSpec, index: usize, total: usize, outcome: &'a Outcome },
+    Started {
+        spec: &'a SolveSpec,
+        index: usize,
+        total: usize,
+    },
+    Finished {
+        spec: &'a SolveSpec,
+        index: usize,
+        total: usize,
+        outcome: &'a Outcome,
+    },
+    /// Every [`TICK`] while a solve runs: the last line its solver wrote (e.g. IPOPT's iteration).
+    Running {
+        spec: &'a SolveSpec,
+        last_line: String,
+        seconds: f64,
+    },
+}
+
+/// Interval of [`Event::Running`] reports.
+pub const TICK: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// The last non-empty line of a log file.
+fn last_line(path: &std::path::Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_default().lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("").trim().to_string()
 }
 
 /// The settings a finished solve must match for a re-run to reuse it.
@@ -159,18 +182,44 @@ pub fn run_local(study: &Study, exec: &dyn Executor, workers: usize, progress: &
             });
         }
     }
+    let running: Mutex<Vec<(usize, Instant)>> = Mutex::new(Vec::new());
+    let active = AtomicUsize::new(workers.max(1));
     std::thread::scope(|scope| {
+        // the per-solve progress display: what each running solve printed last
+        scope.spawn(|| {
+            let mut last = Instant::now();
+            while active.load(Ordering::SeqCst) > 0 {
+                std::thread::sleep(std::time::Duration::from_millis(100));
+                if last.elapsed() < TICK {
+                    continue;
+                }
+                last = Instant::now();
+                let now: Vec<(usize, Instant)> = running.lock().unwrap().clone();
+                for (i, t0) in now {
+                    let s = &specs[i];
+                    progress(Event::Running {
+                        spec: s,
+                        last_line: last_line(&store.log_path(&s.id())),
+                        seconds: t0.elapsed().as_secs_f64(),
+                    });
+                }
+            }
+        });
         for _ in 0..workers.max(1) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::SeqCst);
                 if i >= specs.len() || first_error.lock().unwrap().is_some() {
+                    active.fetch_sub(1, Ordering::SeqCst);
                     break;
                 }
                 let s = &specs[i];
                 if store.record(s).ok().flatten().is_none() {
                     progress(Event::Started { spec: s, index: i, total: specs.len() });
+                    running.lock().unwrap().push((i, Instant::now()));
                 }
-                match run_solve(study, &store, exec, s) {
+                let result = run_solve(study, &store, exec, s);
+                running.lock().unwrap().retain(|(j, _)| *j != i);
+                match result {
                     Ok(o) => {
                         {
                             let mut t = totals.lock().unwrap();

@@ -144,10 +144,24 @@ fn study_file_errors_name_file_and_key() {
     std::fs::write(&study, &text).unwrap();
     let p = dir.join("P1.toml");
     let pt = std::fs::read_to_string(&p).unwrap();
-    std::fs::write(&p, pt.replace("right = [0.1, 1.2, 2.3]", "right = [0.1, 1.2, 9.5]")).unwrap();
-    let o = run(&["study", "collect", study.to_str().unwrap()], &[]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("P1.toml") && err.contains("right heel strike at 9.5 s is outside the trial"), "{err}");
+    for (cmd, edit, msg) in [
+        ("collect", pt.replace("right = [0.1, 1.2, 2.3]", "right = [0.1, 1.2, 9.5]"), "right heel strike at 9.5 s is outside the trial"),
+        ("collect", pt.replace("right = [0.1, 1.2, 2.3]", "right = [1.2, 0.1]"), "right heel strikes must be strictly increasing"),
+        (
+            "status",
+            pt.replace("[gait_events.\"P1_IK.mot\"]", "[gait_events.\"other.mot\"]"),
+            "gait_events.\"other.mot\": not one of participant.gait",
+        ),
+        ("status", pt.replace("left = [", "lefft = ["), "unknown key"),
+        ("status", pt.replace("speed = 1.1", "speed = -1.1"), "participant.speed: must be positive"),
+        ("status", pt.replace("id = \"P1\"", "id = \"P 1/x\""), "participant.id"),
+        ("status", pt.replace("speed = 1.1\n", ""), "participant.speed: missing"),
+    ] {
+        std::fs::write(&p, edit).unwrap();
+        let o = run(&["study", cmd, study.to_str().unwrap()], &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("P1.toml") && err.contains(msg), "{msg}: {err}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

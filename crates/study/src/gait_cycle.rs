@@ -177,6 +177,46 @@ mod tests {
         }
     }
 
+    fn trial_file(test: &str, name: &str, body: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("predgait-gait-cycle-{}-{test}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let p = d.join(format!("{name}.mot"));
+        std::fs::write(&p, format!("t\nversion=1\ninDegrees=yes\nendheader\n{body}")).unwrap();
+        p
+    }
+
+    #[test]
+    fn bad_trials_are_errors_naming_file_and_column() {
+        let p = trial_file("bad", "nan", "time\tknee_angle_r\n0\t1\n0.1\tnan\n0.2\t3\n");
+        let e = read_trial(&p).unwrap_err();
+        assert!(e.contains("nan.mot") && e.contains("knee_angle_r") && e.contains("non-finite"), "{e}");
+        let p = trial_file("bad", "nodof", "time\tpelvis_tx\n0\t1\n0.1\t2\n");
+        let e = read_trial(&p).unwrap_err();
+        assert!(e.contains("nodof.mot") && e.contains("none of the study's coordinates"), "{e}");
+        let p = trial_file("bad", "back", "time\thip_flexion_l\n0\t1\n0.2\t2\n0.1\t3\n");
+        let e = read_trial(&p).unwrap_err();
+        assert!(e.contains("back.mot") && e.contains("decreases"), "{e}");
+        let p = trial_file("bad", "dup", "time\thip_flexion_l\n0\t1\n0\t1\n0.1\t3\n");
+        let t = read_trial(&p).unwrap();
+        assert_eq!(t.time, vec![0.0, 0.1], "an identical repeated frame is dropped");
+        let p = trial_file("bad", "dup2", "time\thip_flexion_l\n0\t1\n0\t2\n0.1\t3\n");
+        assert!(read_trial(&p).unwrap_err().contains("repeats with different values"));
+        let e = measured_gait(&[TrialEvents { file: p.with_file_name("dup.mot"), left: vec![0.0], right: vec![] }], "P.toml").unwrap_err();
+        assert!(e.contains("P.toml") && e.contains("no complete gait cycle"), "{e}");
+        std::fs::remove_dir_all(p.parent().unwrap()).ok();
+    }
+
+    #[test]
+    fn radians_are_converted_and_knee_sign_flipped() {
+        let p = trial_file("rad", "rad", "time\tknee_angle_l\n0\t-0.5\n1\t-1\n");
+        let text = std::fs::read_to_string(&p).unwrap().replace("inDegrees=yes", "inDegrees=no");
+        std::fs::write(&p, text).unwrap();
+        let t = read_trial(&p).unwrap();
+        let k = &t.angles[&("knee_flexion", Side::Left)];
+        assert!((k[0] - 0.5f64.to_degrees()).abs() < 1e-12 && (k[1] - 1f64.to_degrees()).abs() < 1e-12);
+        std::fs::remove_dir_all(p.parent().unwrap()).ok();
+    }
+
     #[test]
     fn sd_of_one_stride_is_undefined() {
         let m = mean_sd(&[vec![1.0, 2.0]]);

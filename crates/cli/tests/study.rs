@@ -32,12 +32,20 @@ fn killed_study_resumes_without_redoing_finished_solves() {
     let dir = scratch("resume");
     let study = write_study(&dir, 2, None);
     let out = dir.join("out");
-    let log = dir.join("stand-in.log");
-    let env = [("STAND_IN_SECONDS", "0.12"), ("STAND_IN_LOG", log.to_str().unwrap()), ("STAND_IN_NOT_CONVERGED", "P2/CG")];
+    // one stand-in log per run: solver processes still running when the first run is killed may
+    // log after the kill, and must not be counted as calls of the re-run
+    let logs = [dir.join("run1.log"), dir.join("run2.log"), dir.join("run3.log")];
+    let env = |k: usize| {
+        [
+            ("STAND_IN_SECONDS", "0.12".to_string()),
+            ("STAND_IN_LOG", logs[k].display().to_string()),
+            ("STAND_IN_NOT_CONVERGED", "P2/CG".into()),
+        ]
+    };
     // first run, killed once a few solves are finished
     let mut c = Command::new(predgait());
     c.args(["study", "run", study.to_str().unwrap(), "--workers", "2"]);
-    for (k, v) in env {
+    for (k, v) in env(0) {
         c.env(k, v);
     }
     let mut child = c.stderr(std::process::Stdio::null()).spawn().unwrap();
@@ -50,27 +58,28 @@ fn killed_study_resumes_without_redoing_finished_solves() {
     // SIGKILL to predgait only (by its id): its running stand-ins finish into tmp/ and are never committed
     child.kill().unwrap();
     child.wait().unwrap();
-    std::thread::sleep(Duration::from_millis(400)); // let the orphaned stand-ins end
     let before = finished(&out);
     assert!(before.len() >= 5 && before.len() < 32, "{} finished at the kill", before.len());
     let status = ok(&run(&["study", "status", study.to_str().unwrap()], &[]));
     assert!(status.contains(&format!("{} of 32 solves finished", before.len())), "{status}");
-    let calls_before = logged_ids(&log).len();
 
     // second run: finishes the rest, redoes nothing finished
-    let o = run(&["study", "run", study.to_str().unwrap(), "--workers", "2"], &env);
-    ok(&o);
+    let e = env(1);
+    let e: Vec<(&str, &str)> = e.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    ok(&run(&["study", "run", study.to_str().unwrap(), "--workers", "2"], &e));
     let after = finished(&out);
     assert_eq!(after.len(), 32);
-    let new_calls = &logged_ids(&log)[calls_before..];
+    let new_calls = logged_ids(&logs[1]);
     for id in &before {
         assert!(!new_calls.contains(id), "{id} was finished before the kill but solved again");
     }
     assert_eq!(new_calls.len(), 32 - before.len(), "the re-run solves exactly the unfinished ones");
     println!("killed after {} of 32 solves; the re-run solved the other {}", before.len(), new_calls.len());
     // a third run has nothing to do
-    ok(&run(&["study", "run", study.to_str().unwrap()], &env));
-    assert_eq!(logged_ids(&log).len(), calls_before + new_calls.len());
+    let e = env(2);
+    let e: Vec<(&str, &str)> = e.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    ok(&run(&["study", "run", study.to_str().unwrap()], &e));
+    assert!(logged_ids(&logs[2]).is_empty());
 
     // lowest-cost converged solution per model (stand-in: the data-informed guess g1 is cheaper for
     // even-indexed models GEN, C, WC, CG; the quasi-random g0 for W, G, WG, WCG)

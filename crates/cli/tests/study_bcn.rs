@@ -74,6 +74,16 @@ fn bcn_cp1_study_from_clean_folder_to_report() {
     assert_eq!(a["spm"].as_array().unwrap().len(), 21);
     assert!(a["spm"].as_array().unwrap().iter().all(|x| x["n_pairs"] == 2 && x["spm"]["df"] == 1.0));
     assert!(p["shapley"]["rmsd_sagittal"]["W"].is_number());
+    // MID flags: |median(model) − median(GEN)| ≥ 1.6° (RMSD) or ≥ 0.05 (r); the stand-in's offsets
+    // grow with the model index, so CG and WCG pass the RMSD MID and W does not
+    let summary = a["summary"].as_array().unwrap();
+    for x in summary.iter().filter(|x| x["model"] != "GEN") {
+        let mid = if x["outcome"].as_str().unwrap().starts_with("rmsd") { 1.6 } else { 0.05 };
+        assert_eq!(x["beyond_mid"].as_bool().unwrap(), x["diff_from_gen"].as_f64().unwrap().abs() >= mid, "{x}");
+    }
+    let flag =
+        |m: &str| summary.iter().find(|x| x["model"] == m && x["outcome"] == "rmsd_sagittal").unwrap()["beyond_mid"].as_bool().unwrap();
+    assert!(flag("CG") && flag("WCG") && !flag("W"));
     assert!(dir.join("out/report/BCN_CP1.html").is_file());
     println!(
         "BCN_CP1: GEN sagittal RMSD {:.2}°, r {:.3} (stand-in predictions vs measured)",

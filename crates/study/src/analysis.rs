@@ -76,6 +76,8 @@ pub struct OutcomeSummary {
     pub stats: MedianIqr,
     /// median(model) − median(GEN)
     pub diff_from_gen: Option<f64>,
+    /// IQR(model) − IQR(GEN)
+    pub iqr_diff_from_gen: Option<f64>,
     pub beyond_mid: Option<bool>,
 }
 
@@ -223,6 +225,7 @@ pub fn analyse(study: &Study) -> Result<StudyAnalysis, String> {
                     outcome: o,
                     stats,
                     diff_from_gen: diff,
+                    iqr_diff_from_gen: gen.filter(|_| m != "GEN").map(|g| stats.iqr() - g.iqr()),
                     beyond_mid: diff.map(|d| beyond_mid(d, 0.0, mid)),
                 });
             }
@@ -287,7 +290,7 @@ impl StudyAnalysis {
             .iter()
             .map(|s| {
                 json!({"model": s.model, "outcome": s.outcome, "n": s.stats.n, "median": s.stats.median, "q1": s.stats.q1, "q3": s.stats.q3,
-                       "iqr": s.stats.iqr(), "diff_from_gen": s.diff_from_gen, "beyond_mid": s.beyond_mid})
+                       "iqr": s.stats.iqr(), "diff_from_gen": s.diff_from_gen, "iqr_diff_from_gen": s.iqr_diff_from_gen, "beyond_mid": s.beyond_mid})
             })
             .collect();
         let spm: Vec<Value> = self

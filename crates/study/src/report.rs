@@ -119,11 +119,11 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
     for (outc, s) in &a.shapley {
         shapley_rows(&mut sh, "median", outc, s);
     }
-    let mut su = String::from("model,outcome,n,median,q1,q3,iqr,diff_from_gen,beyond_mid\n");
+    let mut su = String::from("model,outcome,n,median,q1,q3,iqr,diff_from_gen,iqr_diff_from_gen,beyond_mid\n");
     for s in &a.summary {
         let _ = writeln!(
             su,
-            "{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{}",
             s.model,
             s.outcome,
             s.stats.n,
@@ -132,6 +132,7 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
             s.stats.q3,
             s.stats.iqr(),
             opt(s.diff_from_gen),
+            opt(s.iqr_diff_from_gen),
             s.beyond_mid.map(|b| b.to_string()).unwrap_or_default()
         );
     }

@@ -59,7 +59,7 @@ def angles(phase, k, side_shift):
     w = 2 * math.pi * phase
     amp = 1.0 + 0.04 * k
     hip = 10 + amp * 22 * math.cos(w) + 0.8 * k + side_shift * math.sin(w)
-    knee_flexion = 25 - amp * 20 * math.cos(w + 0.6) + 0.5 * k * math.sin(2 * w) + side_shift
+    knee_flexion = 25 - amp * 20 * math.cos(w + 0.6) + 0.5 * k * math.sin(2 * w) + 4.0 * k + side_shift
     ankle = 2 + amp * 8 * math.sin(w) - 0.3 * k + 0.5 * side_shift * math.cos(w)
     return hip, -knee_flexion, ankle  # knee_angle is negative in flexion
 

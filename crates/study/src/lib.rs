@@ -5,7 +5,7 @@
 //! - execution: [`store`] (the result store, atomic per solve), [`executor`] (personalize / simulate
 //!   as subprocesses through their CLI contracts), [`runner`] (local workers, Slurm tasks, status),
 //!   [`slurm`] (sbatch job-array script);
-//! - measured and predicted gait: [`dofs`], [`gait_cycle`], [`predicted`];
+//! - measured and predicted gait: [`dofs`], [`gait_cycle`], [`gait_events`], [`predicted`];
 //! - statistics: [`agreement`] (RMSD, Pearson r, median/IQR, MID), [`spm`] (SPM1D paired t-test with
 //!   random-field-theory inference, numerically equal to spm1d 0.4), [`shapley`](mod@shapley);
 //! - [`analysis`] (all of it from the store) and [`report`] (HTML/SVG, CSV, JSON).
@@ -19,6 +19,7 @@ pub mod dofs;
 pub mod error;
 pub mod executor;
 pub mod gait_cycle;
+pub mod gait_events;
 pub mod participant;
 pub mod predicted;
 pub mod report;

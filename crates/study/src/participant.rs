@@ -13,6 +13,17 @@
 //! right = []
 //! ```
 //!
+//! or, per trial, heel strikes detected from measured ground reaction forces (vertical force onset;
+//! sides with an explicit list keep it):
+//!
+//! ```toml
+//! [gait_events."walk01_IK.mot"]
+//! grf = "walk01_grf.mot"
+//! grf_left = "2_ground_force_vy"       # the column under the left foot
+//! grf_right = "1_ground_force_vy"
+//! grf_threshold = 20.0                 # N (default 20)
+//! ```
+//!
 //! Other keys (model, exam, …) belong to `predgait personalize`, which reads the same file.
 
 use crate::gait_cycle::TrialEvents;
@@ -62,14 +73,28 @@ pub fn read_participant(path: &Path) -> Result<Participant, String> {
             .get(g)
             .and_then(|v| v.as_table())
             .ok_or_else(|| format!("{file}: {sec}: missing (left = […], right = […] heel strikes)"))?;
-        tu::check_keys(e, &["left", "right"], &sec, path)?;
+        tu::check_keys(e, &["left", "right", "grf", "grf_left", "grf_right", "grf_threshold"], &sec, path)?;
+        let trial = tu::relative_to(path, g);
+        let grf = tu::string(e, "grf", &sec, path)?.map(|f| tu::relative_to(path, &f));
+        let threshold = tu::number(e, "grf_threshold", &sec, path)?.unwrap_or(crate::gait_events::DEFAULT_THRESHOLD_N);
+        if grf.is_none() && ["grf_left", "grf_right", "grf_threshold"].iter().any(|k| e.contains_key(*k)) {
+            return Err(format!("{file}: {sec}: grf_left / grf_right / grf_threshold need grf = \"FILE.mot\""));
+        }
         let side = |k: &str| -> Result<Vec<f64>, String> {
-            match e.get(k) {
-                Some(v) => tu::numbers(v, &format!("{sec}.{k}"), path),
-                None => Ok(vec![]),
+            if let Some(v) = e.get(k) {
+                return tu::numbers(v, &format!("{sec}.{k}"), path);
             }
+            let Some(grf) = &grf else { return Ok(vec![]) };
+            let col = tu::string(e, &format!("grf_{k}"), &sec, path)?
+                .ok_or_else(|| format!("{file}: {sec}.grf_{k}: missing (the GRF column under the {k} foot), or give {k} = [...]"))?;
+            let st = predgait_osim::read_storage(&trial).map_err(|e| e.to_string())?;
+            let time = st.time().ok_or_else(|| format!("{}: no 'time' column", trial.display()))?;
+            let (Some(&t0), Some(&t1)) = (time.first(), time.last()) else {
+                return Err(format!("{}: no data rows", trial.display()));
+            };
+            crate::gait_events::heel_strikes_from_grf(grf, &col, threshold, t0, t1).map_err(|err| format!("{file}: {sec}: {err}"))
         };
-        trials.push(TrialEvents { file: tu::relative_to(path, g), left: side("left")?, right: side("right")? });
+        trials.push(TrialEvents { file: trial.clone(), left: side("left")?, right: side("right")? });
     }
     Ok(Participant { file: path.to_path_buf(), id, speed, trials })
 }

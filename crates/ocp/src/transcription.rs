@@ -30,9 +30,12 @@ pub const TENDON_FORCE_RATE_SCALE: f64 = 10.0;
 /// Weights of the cost terms (PredSim's names).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostWeights {
-    /// w₁ on (Ė / body mass)^exponent.
+    /// w₁ on the metabolic energy rate term (see [`CostWeights::metabolic_term`]).
     pub metabolic: f64,
     pub metabolic_exponent: i32,
+    /// PredSim's form Σₘ Ėₘ^exponent / (n_muscles · body mass) (true), or
+    /// (Σₘ Ėₘ / body mass)^exponent (false).
+    pub metabolic_per_muscle: bool,
     /// w₂ on Σ a² / n_muscles.
     pub activation: f64,
     /// w₃ on Σ q̈² / n_coordinates.
@@ -49,12 +52,36 @@ pub struct CostWeights {
     pub s4: f64,
 }
 
+impl CostWeights {
+    /// The metabolic integrand s₁ w₁ J_E(Ė) and its derivative with respect
+    /// to each muscle's rate Ėₘ (written into `d`). PredSim (Falisse et al.
+    /// 2019) uses J_E = Σₘ Ėₘ^p / (n_m M); the alternative is (Σₘ Ėₘ / M)^p.
+    pub fn metabolic_term(&self, edot: &[f64], body_mass: f64, d: &mut [f64]) -> f64 {
+        let p = self.metabolic_exponent;
+        let w = self.s1 * self.metabolic;
+        let pw = |v: f64, e: i32| if e == 0 { 1.0 } else { v.powi(e) };
+        if self.metabolic_per_muscle {
+            let k = w / (edot.len().max(1) as f64 * body_mass);
+            for (dm, &e) in d.iter_mut().zip(edot) {
+                *dm = k * p as f64 * pw(e, p - 1);
+            }
+            k * edot.iter().map(|&e| pw(e, p)).sum::<f64>()
+        } else {
+            let total: f64 = edot.iter().sum::<f64>() / body_mass;
+            let de = if p == 0 { 0.0 } else { w * p as f64 * pw(total, p - 1) / body_mass };
+            d.iter_mut().for_each(|v| *v = de);
+            w * pw(total, p)
+        }
+    }
+}
+
 impl Default for CostWeights {
     /// PredSim's default weights (as in the BCN_CP1 run).
     fn default() -> Self {
         CostWeights {
             metabolic: 500.0,
             metabolic_exponent: 2,
+            metabolic_per_muscle: true,
             activation: 2000.0,
             joint_acceleration: 50000.0,
             passive_torque: 1000.0,
@@ -74,6 +101,26 @@ pub struct TranscriptionSettings {
     pub weights: CostWeights,
     /// Index of the forward pelvis translation (excluded from periodicity).
     pub forward_coordinate: usize,
+    /// End state in terms of the start state (full cycle: identity; half
+    /// cycle: left/right mirrored).
+    pub periodicity: Periodicity,
+}
+
+/// Periodicity of the states: x_end[i] = sign_i · x_start[source_i]. For a
+/// full gait cycle the identity; for a half cycle with left/right symmetry
+/// (PredSim's `HalfGaitCycle`) `_r` and `_l` states swap and the
+/// out-of-plane pelvis/trunk coordinates change sign.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Periodicity {
+    pub half_cycle: bool,
+    /// Per state component: (source component, sign).
+    pub map: Vec<(usize, f64)>,
+}
+
+impl Periodicity {
+    pub fn full_cycle(n_states: usize) -> Self {
+        Periodicity { half_cycle: false, map: (0..n_states).map(|i| (i, 1.0)).collect() }
+    }
 }
 
 /// Lower/upper bounds of one point's states and controls.
@@ -344,7 +391,7 @@ impl GaitNlp {
             rows.push(row);
             cols.push(self.state(self.n_state_points() - 1, i));
             rows.push(row);
-            cols.push(self.state(0, i));
+            cols.push(self.state(0, self.settings.periodicity.map[i].0));
             row += 1;
         }
         let fx = l.q(self.settings.forward_coordinate);
@@ -411,6 +458,71 @@ impl GaitNlp {
         s
     }
 
+    /// What constraint row `r` is, for diagnostics (e.g. "collocation point
+    /// 12: Hill equilibrium of soleus_r").
+    pub fn describe_row(&self, r: usize) -> String {
+        let l = self.layout;
+        let model = &self.dynamics.model;
+        let per = l.n_constraints() + l.n_states();
+        if r >= self.row_periodic() {
+            let k = r - self.row_periodic();
+            return if k + 1 == l.n_states() { "average speed".into() } else { format!("periodicity row {k}") };
+        }
+        let (c, k) = (r / per, r % per);
+        let what = if k < l.nq {
+            format!("skeletal dynamics of {}", model.coordinates[k].name)
+        } else if k < l.nq + l.nm {
+            format!("Hill equilibrium of {}", model.muscles[k - l.nq].name)
+        } else if k < l.nq + 2 * l.nm {
+            format!("activation-rate lower bound of {}", model.muscles[k - l.nq - l.nm].name)
+        } else if k < l.n_constraints() {
+            format!("activation-rate upper bound of {}", model.muscles[k - l.nq - 2 * l.nm].name)
+        } else {
+            format!("collocation defect of state {}", k - l.n_constraints())
+        };
+        format!("collocation point {c}: {what}")
+    }
+
+    /// What variable `v` is, for diagnostics.
+    pub fn describe_variable(&self, v: usize) -> String {
+        let l = self.layout;
+        let model = &self.dynamics.model;
+        if v == self.final_time() {
+            return "final time".into();
+        }
+        let name = |i: usize| -> String {
+            if i < l.nq {
+                format!("q {}", model.coordinates[i].name)
+            } else if i < 2 * l.nq {
+                format!("qdot {}", model.coordinates[i - l.nq].name)
+            } else if i < 2 * l.nq + l.nm {
+                format!("a {}", model.muscles[i - 2 * l.nq].name)
+            } else if i < 2 * l.nq + 2 * l.nm {
+                format!("FT {}", model.muscles[i - 2 * l.nq - l.nm].name)
+            } else if i < l.n_states() {
+                format!("actuator activation {}", i - 2 * l.nq - 2 * l.nm)
+            } else {
+                let j = i - l.n_states();
+                if j < l.nq {
+                    format!("qddot {}", model.coordinates[j].name)
+                } else if j < l.nq + l.nm {
+                    format!("da/dt {}", model.muscles[j - l.nq].name)
+                } else if j < l.nq + 2 * l.nm {
+                    format!("dFT/dt {}", model.muscles[j - l.nq - l.nm].name)
+                } else {
+                    format!("actuator excitation {}", j - l.nq - 2 * l.nm)
+                }
+            }
+        };
+        let base = self.n_state_points() * l.n_states();
+        if v < base {
+            format!("state point {}: {}", v / l.n_states(), name(v % l.n_states()))
+        } else {
+            let c = (v - base) / l.n_controls();
+            format!("collocation point {c}: {}", name(l.n_states() + (v - base) % l.n_controls()))
+        }
+    }
+
     /// Jacobian sparsity (row, col) pairs.
     pub fn jacobian_structure(&self) -> Vec<(usize, usize)> {
         self.jac_rows.iter().copied().zip(self.jac_cols.iter().copied()).collect()
@@ -464,10 +576,9 @@ impl GaitNlp {
         let out = &self.point_out[c];
         let mass = self.dynamics.model.mass();
         let (nq, nm, na) = (l.nq as f64, l.nm as f64, l.na.max(1) as f64);
-        let edot: f64 = (0..l.nm).map(|m| out[l.out_edot(m)]).sum();
-        let p = w.metabolic_exponent;
-        let e_term = w.s1 * w.metabolic * (edot / mass).powi(p);
-        let mut v = e_term;
+        let edot = &out[l.out_edot(0)..l.out_edot(0) + l.nm];
+        let mut de = vec![0.0; l.nm];
+        let mut v = w.metabolic_term(edot, mass, &mut de);
         let input = |j: usize| x[self.input_var(c, j)];
         let mut dl = vec![0.0; l.n_inputs()];
         // Direct terms.
@@ -496,11 +607,10 @@ impl GaitNlp {
         }
         if let Some(g) = grad {
             // Chain rule through the point outputs (metabolic rates, limit torques).
-            let de = if p == 0 { 0.0 } else { w.s1 * w.metabolic * p as f64 * (edot / mass).powi(p - 1) / mass };
             for (k, &(r, j)) in self.sparsity.nonzeros.iter().enumerate() {
                 let jv = self.point_jac[c][k];
                 if r >= l.out_edot(0) && r < l.out_edot(0) + l.nm {
-                    dl[j] += de * jv;
+                    dl[j] += de[r - l.out_edot(0)] * jv;
                 } else if r >= l.out_tp(0) && r < l.out_tp(0) + l.nq {
                     let tp = out[r];
                     dl[j] += 2.0 * w.s4 * w.passive_torque * tp / nq * jv;
@@ -568,7 +678,8 @@ impl GaitNlp {
             if i == l.q(self.settings.forward_coordinate) {
                 continue;
             }
-            g[row] = x[self.state(last, i)] - x[self.state(0, i)];
+            let (src, sign) = self.settings.periodicity.map[i];
+            g[row] = x[self.state(last, i)] - sign * x[self.state(0, src)];
             row += 1;
         }
         let fx = l.q(self.settings.forward_coordinate);
@@ -608,9 +719,12 @@ impl GaitNlp {
                 k_out += 1;
             }
         }
-        for _ in 0..ns - 1 {
+        for i in 0..ns {
+            if i == l.q(self.settings.forward_coordinate) {
+                continue;
+            }
             vals[k_out] = 1.0;
-            vals[k_out + 1] = -1.0;
+            vals[k_out + 1] = -self.settings.periodicity.map[i].1;
             k_out += 2;
         }
         vals[k_out] = 1.0;

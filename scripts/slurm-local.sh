@@ -22,13 +22,22 @@ need() {
   done
 }
 
-alive() { [[ -s "$1" ]] && kill -0 "$(cat "$1")" 2>/dev/null; }
+# The pid in pidfile $1, only if it is a plain positive number (never signal 0, -1 or a group).
+pid_of() {
+  local p
+  p="$(cat "$1" 2>/dev/null || true)"
+  [[ "$p" =~ ^[0-9]+$ && "$p" -gt 1 ]] && echo "$p"
+}
+
+alive() {
+  local p
+  p="$(pid_of "$1")" && kill -0 "$p" 2>/dev/null
+}
 
 # Wait (up to $2 s) until the process of pidfile $1 has exited (the daemons linger ~2 s).
 wait_gone() {
   local pid i
-  pid="$(cat "$1" 2>/dev/null || true)"
-  [[ -n "$pid" ]] || return 0
+  pid="$(pid_of "$1")" || return 0
   for ((i = 0; i < $2 * 10; i++)); do
     kill -0 "$pid" 2>/dev/null || return 0
     sleep 0.1
@@ -113,10 +122,10 @@ start() {
 stop() {
   local f
   for f in "$dir/slurmd.pid" "$dir/slurmctld.pid"; do
-    if alive "$f"; then kill "$(cat "$f")"; wait_gone "$f" 10 || echo "slurm-local: $(basename "$f" .pid) still running" >&2; fi
+    if alive "$f"; then kill "$(pid_of "$f")"; wait_gone "$f" 10 || echo "slurm-local: $(basename "$f" .pid) still running" >&2; fi
   done
   if [[ -e "$dir/munged.ours" ]] && alive /run/munge/munged.pid; then
-    kill "$(cat /run/munge/munged.pid)"
+    kill "$(pid_of /run/munge/munged.pid)"
     wait_gone /run/munge/munged.pid 10 || true
   fi
   rm -f "$dir/munged.ours"

@@ -149,18 +149,17 @@ fn read_personalization(path: &Path, variant: &str, s: &mut SimulationSettings) 
     let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
     let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{file}: invalid JSON: {e}"))?;
     let models = doc.get("models").and_then(|m| m.as_object()).ok_or_else(|| format!("{file}: no \"models\" object"))?;
-    let m = models.get(variant).ok_or_else(|| {
-        format!("{file}: no model variant '{variant}' (has: {})", models.keys().cloned().collect::<Vec<_>>().join(", "))
-    })?;
+    let m = models
+        .get(variant)
+        .ok_or_else(|| format!("{file}: no model variant '{variant}' (has: {})", models.keys().cloned().collect::<Vec<_>>().join(", ")))?;
     let number = |v: &serde_json::Value, key: &str| -> Result<f64, String> {
         v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| format!("{file}: models.{variant}.{key}: expected a finite number, found {v}"))
     };
     if let Some(muscles) = m.get("muscles") {
         let muscles = muscles.as_object().ok_or_else(|| format!("{file}: models.{variant}.muscles: expected an object"))?;
         for (name, p) in muscles {
-            let field = |k: &str| -> Result<Option<f64>, String> {
-                p.get(k).map(|v| number(v, &format!("muscles.{name}.{k}"))).transpose()
-            };
+            let field =
+                |k: &str| -> Result<Option<f64>, String> { p.get(k).map(|v| number(v, &format!("muscles.{name}.{k}"))).transpose() };
             s.muscle_overrides.push(predgait_ocp::setup::MuscleOverride {
                 muscle: name.clone(),
                 active_force_scale: field("active_force_scale")?,
@@ -174,7 +173,10 @@ fn read_personalization(path: &Path, variant: &str, s: &mut SimulationSettings) 
         let coords = coords.as_object().ok_or_else(|| format!("{file}: models.{variant}.coordinates: expected an object"))?;
         for (name, c) in coords {
             let field = |k: &str| -> Result<f64, String> {
-                number(c.get(k).ok_or_else(|| format!("{file}: models.{variant}.coordinates.{name}.{k}: missing"))?, &format!("coordinates.{name}.{k}"))
+                number(
+                    c.get(k).ok_or_else(|| format!("{file}: models.{variant}.coordinates.{name}.{k}: missing"))?,
+                    &format!("coordinates.{name}.{k}"),
+                )
             };
             s.limit_torque_onsets.push(predgait_ocp::setup::LimitTorqueOnsets {
                 coordinate: name.clone(),
@@ -231,7 +233,11 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
 }
 
 pub fn run(argv: &[String]) -> Result<(), String> {
-    let args = Args::parse(argv, &["model", "config", "speed", "guess", "mesh", "out", "max-iter", "jobs", "personalization", "variant"], &["quiet"])?;
+    let args = Args::parse(
+        argv,
+        &["model", "config", "speed", "guess", "mesh", "out", "max-iter", "jobs", "personalization", "variant"],
+        &["quiet"],
+    )?;
     let model_path = match args.option("model") {
         Some(p) => PathBuf::from(p),
         None => crate::model_cmd::default_model_path()?,

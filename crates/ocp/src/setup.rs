@@ -238,7 +238,11 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         muscles.activation[k].smoothing = s.activation_dynamics_smoothing;
     }
     for o in &s.muscle_overrides {
-        let k = model.muscles.iter().position(|m| m.name == o.muscle).ok_or_else(|| format!("personalization: the model has no muscle '{}'", o.muscle))?;
+        let k = model
+            .muscles
+            .iter()
+            .position(|m| m.name == o.muscle)
+            .ok_or_else(|| format!("personalization: the model has no muscle '{}'", o.muscle))?;
         let p = &mut muscles.params[k];
         if let Some(v) = o.active_force_scale {
             p.active_force_scale = v;
@@ -274,12 +278,21 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         forces.add_predsim_limit_torques(&model, 0.0);
     }
     for o in &s.limit_torque_onsets {
-        let c = model.coordinates.iter().position(|c| c.name == o.coordinate).ok_or_else(|| format!("personalization: the model has no coordinate '{}'", o.coordinate))?;
+        let c = model
+            .coordinates
+            .iter()
+            .position(|c| c.name == o.coordinate)
+            .ok_or_else(|| format!("personalization: the model has no coordinate '{}'", o.coordinate))?;
         let limit = forces.passive.iter_mut().find_map(|p| match &mut p.element {
             PassiveElement::ExponentialLimit(t) if p.coordinate == c => Some(t),
             _ => None,
         });
-        let t = limit.ok_or_else(|| format!("personalization: coordinate '{}' has no limit torque to personalize (predsim_limit_torques off or not in PredSim's table)", o.coordinate))?;
+        let t = limit.ok_or_else(|| {
+            format!(
+                "personalization: coordinate '{}' has no limit torque to personalize (predsim_limit_torques off or not in PredSim's table)",
+                o.coordinate
+            )
+        })?;
         t.lower = o.lower;
         t.upper = o.upper;
     }

@@ -45,9 +45,11 @@ pub fn read_participant(path: &Path) -> Result<Participant, PersonalizeError> {
     let err = |field: &str, m: String| PersonalizeError::new(file.clone(), field, m);
     let text = std::fs::read_to_string(path).map_err(|e| err("", format!("cannot read file: {e}")))?;
     let doc: toml::Table = text.parse().map_err(|e| err("", format!("invalid TOML: {e}")))?;
+    // [gait_events] belongs to the study (heel strikes per trial; read by
+    // predgait-study); anything else is an error.
     for k in doc.keys() {
-        if k != "participant" {
-            return Err(err(k, "unknown table or key (expected [participant])".into()));
+        if k != "participant" && k != "gait_events" {
+            return Err(err(k, "unknown table or key (expected [participant] and optionally [gait_events])".into()));
         }
     }
     let t = doc.get("participant").and_then(|v| v.as_table()).ok_or_else(|| err("participant", "missing [participant] table".into()))?;

@@ -12,7 +12,7 @@
 //! models = ["GEN", "W", "C", "G", "WC", "WG", "CG", "WCG"]   # optional subset (default: all 8)
 //! solver = ["predgait"]                       # optional: command implementing the personalize /
 //!                                             # simulate CLI contract (default: this executable)
-//! pass_personalization = false                # add --personalization FILE --variant M to simulate
+//! pass_personalization = true                 # add --personalization FILE --variant M to simulate (default)
 //!
 //! [analysis]
 //! alpha = 0.05                                # SPM1D significance level (two-tailed)
@@ -157,7 +157,7 @@ pub fn read_study(path: &Path) -> Result<Study, String> {
             Some(v)
         }
     };
-    let pass_personalization = tu::boolean(s, "pass_personalization", "study", path)?.unwrap_or(false);
+    let pass_personalization = tu::boolean(s, "pass_personalization", "study", path)?.unwrap_or(true);
     let mut alpha = 0.05;
     if let Some(a) = tu::table(&doc, "analysis", path)? {
         tu::check_keys(a, &["alpha"], "analysis", path)?;

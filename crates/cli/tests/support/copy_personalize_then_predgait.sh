@@ -18,4 +18,5 @@ model="$(sed -n 's/^model *= *"\(.*\)"/\1/p' "$toml" | head -1)"
 [[ "$model" = /* ]] || model="$(dirname "$toml")/$model"
 mkdir -p "$out"
 for m in GEN W C G WC WG CG WCG; do cp "$model" "$out/$m.osim"; done
-echo '{"models": {}, "changes": []}' >"$out/personalization.json"
+# No parameter changes in any variant (the contract's shape, nothing personalized).
+echo '{"models": {"GEN": {}, "W": {}, "C": {}, "G": {}, "WC": {}, "WG": {}, "CG": {}, "WCG": {}}, "changes": []}' >"$out/personalization.json"

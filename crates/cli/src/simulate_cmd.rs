@@ -77,6 +77,12 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     let t = v.as_table().ok_or_else(|| format!("{file}: {k}: expected a table of muscle-name prefix = factor"))?;
                     s.tendon_stiffness_scale = t.iter().map(|(m, f)| Ok((m.clone(), num(f, &k, &file)?))).collect::<Result<_, String>>()?;
                 }
+                ("contact", "stiffness") => s.contact.stiffness = Some(num(v, &k, &file)?),
+                ("contact", "dissipation") => s.contact.dissipation = Some(num(v, &k, &file)?),
+                ("contact", "static_friction") => s.contact.static_friction = Some(num(v, &k, &file)?),
+                ("contact", "dynamic_friction") => s.contact.dynamic_friction = Some(num(v, &k, &file)?),
+                ("contact", "viscous_friction") => s.contact.viscous_friction = Some(num(v, &k, &file)?),
+                ("contact", "transition_velocity") => s.contact.transition_velocity = Some(num(v, &k, &file)?),
                 ("weights", "metabolic") => s.weights.metabolic = num(v, &k, &file)?,
                 ("weights", "metabolic_exponent") => s.weights.metabolic_exponent = num(v, &k, &file)? as i32,
                 ("weights", "metabolic_per_muscle") => {
@@ -212,6 +218,22 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         out += "tendon_stiffness_scale = { ";
         out += &s.tendon_stiffness_scale.iter().map(|(m, f)| format!("{m} = {f}")).collect::<Vec<_>>().join(", ");
         out += " }\n";
+    }
+    let c = &s.contact;
+    let contact: Vec<String> = [
+        ("stiffness", c.stiffness),
+        ("dissipation", c.dissipation),
+        ("static_friction", c.static_friction),
+        ("dynamic_friction", c.dynamic_friction),
+        ("viscous_friction", c.viscous_friction),
+        ("transition_velocity", c.transition_velocity),
+    ]
+    .iter()
+    .filter_map(|(k, v)| v.map(|v| format!("{k} = {v}\n")))
+    .collect();
+    if !contact.is_empty() {
+        out += "\n[contact]\n";
+        out += &contact.concat();
     }
     for d in &s.distance_constraints {
         let p = |v: [f64; 3]| format!("[{}, {}, {}]", v[0], v[1], v[2]);

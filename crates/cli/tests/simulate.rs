@@ -120,3 +120,54 @@ fn bad_simulate_input() {
     assert!(err.contains("/nonexistent.mot"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Two guesses: each solved in its own folder, the selection recorded, the
+/// selected solve's files at the top; a variant read from personalization.json.
+#[test]
+fn several_guesses_and_a_personalized_variant() {
+    let dir = std::env::temp_dir().join(format!("predgait-sim-multi-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let pj = dir.join("personalization.json");
+    std::fs::write(
+        &pj,
+        r#"{"models": {"W": {"muscles": {"soleus_r": {"active_force_scale": 0.3}}, "coordinates": {"knee_angle_r": {"limit_torque_lower_onset": -2.0, "limit_torque_upper_onset": -0.1}}}}, "changes": []}"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (code, err) = simulate(&[
+        "--guess",
+        "quasi-random",
+        "--guess",
+        "quasi-random",
+        "--mesh",
+        "3",
+        "--max-iter",
+        "2",
+        "--personalization",
+        pj.to_str().unwrap(),
+        "--variant",
+        "W",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["guesses"].as_array().unwrap().len(), 2);
+    assert_eq!(s["selected_guess"], "quasi-random");
+    for k in [1, 2] {
+        check_outputs(&out.join(format!("guess-{k}")), 3);
+    }
+    check_outputs(&out, 3);
+    assert!(std::fs::read_to_string(out.join("kinematics.svg")).unwrap().contains("<polyline"));
+    // Errors name the file and the variant.
+    let (code, err) = simulate(&["--personalization", pj.to_str().unwrap(), "--variant", "C", "--out", out.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("personalization.json") && err.contains("no model variant 'C'") && err.contains("has: W"), "{err}");
+    std::fs::write(&pj, r#"{"models": {"W": {"muscles": {"soleus_r": {"active_force_scale": "weak"}}}}}"#).unwrap();
+    let (code, err) = simulate(&["--personalization", pj.to_str().unwrap(), "--variant", "W", "--out", out.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("muscles.soleus_r.active_force_scale"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -14,6 +14,17 @@ fn main() {
         tendon_stiffness_scale: vec![("soleus".into(), 0.5), ("gastroc".into(), 0.5)],
         specific_tension: 0.75e6,
         half_cycle: std::env::var("HALF").is_ok(),
+        final_time_bounds: std::env::var("TF_BOUNDS")
+            .map(|v| {
+                let (a, b) = v.split_once(',').unwrap();
+                [a.parse().unwrap(), b.parse().unwrap()]
+            })
+            .unwrap_or([0.1, 2.0]),
+        contact: predgait_ocp::setup::ContactOverride {
+            stiffness: std::env::var("CONTACT_K").ok().map(|v| v.parse().unwrap()),
+            viscous_friction: std::env::var("CONTACT_UV").ok().map(|v| v.parse().unwrap()),
+            ..Default::default()
+        },
         guess_final_time: std::env::var("GUESS_TF").ok().map(|v| v.parse().unwrap()),
         ..Default::default()
     };

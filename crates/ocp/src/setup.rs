@@ -70,6 +70,18 @@ pub struct LimitTorqueOnsets {
     pub upper: f64,
 }
 
+/// Contact parameters that replace the model's on every contact sphere
+/// (None keeps the model's value).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ContactOverride {
+    pub stiffness: Option<f64>,
+    pub dissipation: Option<f64>,
+    pub static_friction: Option<f64>,
+    pub dynamic_friction: Option<f64>,
+    pub viscous_friction: Option<f64>,
+    pub transition_velocity: Option<f64>,
+}
+
 /// Settings of a predictive simulation.
 #[derive(Debug, Clone)]
 pub struct SimulationSettings {
@@ -84,6 +96,9 @@ pub struct SimulationSettings {
     /// every collocation point (PredSim keeps the feet, tibias and hands
     /// apart this way in 3D; none by default).
     pub distance_constraints: Vec<DistanceSpec>,
+    /// Contact parameters for every sphere (e.g. PredSim's, for a model whose
+    /// HuntCrossleyForce contact is soft and frictionless at speed).
+    pub contact: ContactOverride,
     /// Personalized muscle parameters (by muscle name).
     pub muscle_overrides: Vec<MuscleOverride>,
     /// Personalized limit-torque onsets (by coordinate name).
@@ -126,6 +141,7 @@ impl Default for SimulationSettings {
             half_cycle: false,
             weights: CostWeights::default(),
             distance_constraints: Vec::new(),
+            contact: ContactOverride::default(),
             muscle_overrides: Vec::new(),
             limit_torque_onsets: Vec::new(),
             final_time_bounds: [0.1, 2.0],
@@ -274,6 +290,20 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     }
     let mut forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
     forces.smooth_friction = Some(1e-4);
+    for c in forces.contacts.iter_mut() {
+        let (o, p) = (&s.contact, &mut c.params);
+        let set = |v: &mut f64, x: Option<f64>| {
+            if let Some(x) = x {
+                *v = x;
+            }
+        };
+        set(&mut p.stiffness, o.stiffness);
+        set(&mut p.dissipation, o.dissipation);
+        set(&mut p.static_friction, o.static_friction);
+        set(&mut p.dynamic_friction, o.dynamic_friction);
+        set(&mut p.viscous_friction, o.viscous_friction);
+        set(&mut p.transition_velocity, o.transition_velocity);
+    }
     if s.predsim_limit_torques {
         forces.add_predsim_limit_torques(&model, 0.0);
     }

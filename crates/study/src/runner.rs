@@ -85,8 +85,16 @@ pub fn ensure_personalized(study: &Study, store: &Store, exec: &dyn Executor, pa
     exec.run(&args, &store.log_path(&format!("personalize-{participant}")))?;
     for m in &study.models {
         let f = staged.join(format!("{m}.osim"));
+        // `predgait personalize` names its files <id>_<V>.osim; the store keeps <V>.osim.
+        let named = staged.join(format!("{participant}_{m}.osim"));
+        if !f.is_file() && named.is_file() {
+            std::fs::rename(&named, &f).map_err(|e| format!("{}: {e}", named.display()))?;
+        }
         if !f.is_file() {
-            return Err(format!("personalization of {participant}: `personalize` did not write {m}.osim (in {})", staged.display()));
+            return Err(format!(
+                "personalization of {participant}: `personalize` did not write {m}.osim or {participant}_{m}.osim (in {})",
+                staged.display()
+            ));
         }
     }
     std::fs::write(staged.join(PERSONALIZED_MARK), "").map_err(|e| e.to_string())?;

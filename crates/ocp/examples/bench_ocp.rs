@@ -1,44 +1,93 @@
-//! Benchmark of the predictive-simulation engine: per-iteration cost of a
-//! fixed number of IPOPT iterations on the 2D models (100 intervals), with
-//! the share spent in predgait's evaluations vs inside IPOPT, next to
+//! Benchmark of the predictive-simulation engine on the 2D models, next to
 //! PredSim's logged figures for BCN_CP1 (470 iterations, 382.7 s, of which
-//! ≈ 47 s function/derivative evaluation).
+//! ≈ 47 s function/derivative evaluation): wall time, iterations, time per
+//! iteration and the share spent in predgait's evaluations vs inside IPOPT.
 //!
-//! `cargo run --release -p predgait-ocp --example bench_ocp [-- ITERATIONS]`
+//! `cargo run --release -p predgait-ocp --example bench_ocp [-- ITERATIONS]`:
+//! the first ITERATIONS (default 30) iterations of each problem (per-iteration
+//! cost); `-- full [MAX_ITER]`: each problem solved to IPOPT's termination
+//! (default at most 1000 iterations), with its status.
 //! Needs ../shared (skips models that are absent).
 use predgait_ocp::setup::{build_with_guess, Guess, SimulationSettings};
 use std::path::Path;
 
+struct Case {
+    label: &'static str,
+    model: &'static str,
+    guess: Option<&'static str>,
+    speed: f64,
+    mesh: usize,
+    half_cycle: bool,
+}
+
 fn main() {
-    let iters: i32 = std::env::args().nth(1).map(|v| v.parse().unwrap()).unwrap_or(30);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let full = args.first().map(|a| a == "full").unwrap_or(false);
+    let iters: i32 =
+        if full { args.get(1).map(|v| v.parse().unwrap()).unwrap_or(1000) } else { args.first().map(|v| v.parse().unwrap()).unwrap_or(30) };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let cases = [
-        (
-            "BCN_CP1 (data-informed guess)",
-            "../shared/models/cp/BCN_CP1_PredSim.osim",
-            Some("../shared/data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot"),
-            1.124,
-        ),
-        ("gait1018 (quasi-random guess)", "../shared/models/predsim/gait1018.osim", None, 1.33),
+    let bcn = "../shared/models/cp/BCN_CP1_PredSim.osim";
+    let bcn_guess = Some("../shared/data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot");
+    let gait1018 = "../shared/models/predsim/gait1018.osim";
+    let mut cases = vec![
+        Case {
+            label: "BCN_CP1, full cycle, data-informed guess",
+            model: bcn,
+            guess: bcn_guess,
+            speed: 1.124,
+            mesh: 100,
+            half_cycle: false,
+        },
+        Case { label: "gait1018, full cycle, quasi-random guess", model: gait1018, guess: None, speed: 1.33, mesh: 100, half_cycle: false },
     ];
-    let mut table = String::from("| problem | variables | constraints | iterations | wall (s) | s/iteration | evaluation share |\n|---|---:|---:|---:|---:|---:|---:|\n");
-    for (label, model, guess, speed) in cases {
-        let mp = root.join(model);
+    if full {
+        cases.push(Case {
+            label: "BCN_CP1, full cycle, data-informed guess",
+            model: bcn,
+            guess: bcn_guess,
+            speed: 1.124,
+            mesh: 25,
+            half_cycle: false,
+        });
+        cases.push(Case {
+            label: "BCN_CP1, half cycle, quasi-random guess",
+            model: bcn,
+            guess: None,
+            speed: 1.124,
+            mesh: 50,
+            half_cycle: true,
+        });
+        cases.push(Case {
+            label: "gait1018, half cycle, quasi-random guess",
+            model: gait1018,
+            guess: None,
+            speed: 1.33,
+            mesh: 50,
+            half_cycle: true,
+        });
+    }
+    let mut table = String::from(
+        "| problem | intervals | variables | constraints | status | iterations | wall (s) | s/iteration | evaluation share |\n|---|---:|---:|---:|---|---:|---:|---:|---:|\n",
+    );
+    for c in cases {
+        let mp = root.join(c.model);
         if !mp.exists() {
-            eprintln!("skip {label}: {} absent", mp.display());
+            eprintln!("skip {}: {} absent", c.label, mp.display());
             continue;
         }
         let m = predgait_model::load_model(&mp).unwrap();
-        let g = match guess {
+        let g = match c.guess {
             Some(p) => {
                 let p = root.join(p);
                 Guess::Motion(predgait_osim::read_storage(&p).unwrap(), p.display().to_string())
             }
             None => Guess::QuasiRandom,
         };
+        // PredSim's settings for the 2D models (examples/predsim-cp-2d.toml).
         let s = SimulationSettings {
-            mesh_intervals: 100,
-            speed,
+            mesh_intervals: c.mesh,
+            half_cycle: c.half_cycle,
+            speed: c.speed,
             tendon_stiffness_scale: vec![("soleus".into(), 0.5), ("gastroc".into(), 0.5)],
             specific_tension: 0.75e6,
             ..Default::default()
@@ -47,8 +96,11 @@ fn main() {
         let opts = predgait_ipopt::SolverOptions { max_iter: iters, ..Default::default() };
         let start = nlp.guess.clone();
         let r = predgait_ocp::solve::solve(&mut nlp, start, &opts, |_| true).unwrap();
+        let status = if full { r.status.to_string() } else { format!("first {iters} iterations") };
         table += &format!(
-            "| {label} | {} | {} | {} | {:.1} | {:.3} | {:.0} % |\n",
+            "| {} | {} | {} | {} | {status} | {} | {:.1} | {:.3} | {:.0} % |\n",
+            c.label,
+            c.mesh,
             nlp.n_variables(),
             nlp.n_constraints(),
             r.iterations,
@@ -56,7 +108,8 @@ fn main() {
             r.seconds / r.iterations.max(1) as f64,
             100.0 * r.eval_seconds / r.seconds
         );
+        eprintln!("{}", table.lines().last().unwrap());
     }
-    table += "| PredSim, BCN_CP1 (logged) | 33,157 | 42,057 | 470 | 382.7 | 0.814 | 12 % |\n";
+    table += "| PredSim, BCN_CP1, full cycle (logged) | 100 | 33,157 | 42,057 | Optimal Solution Found | 470 | 382.7 | 0.814 | 12 % |\n";
     println!("{table}");
 }

@@ -42,7 +42,19 @@ fn main() {
         nlp.n_constraints(),
         nlp.sparsity.n_colors
     );
-    let start = nlp.guess.clone();
+    let mut start = nlp.guess.clone();
+    // Mesh continuation: REFINE_FROM=N0 solves on N0 intervals first and
+    // starts this problem from that solution.
+    if let Ok(n0) = std::env::var("REFINE_FROM") {
+        let s0 = SimulationSettings { mesh_intervals: n0.parse().unwrap(), ..s.clone() };
+        let model0 = predgait_model::load_model(std::path::Path::new(&a[1])).unwrap();
+        let mut coarse = build_with_guess(model0, &s0, &guess).unwrap();
+        let g0 = coarse.guess.clone();
+        let opts0 = predgait_ipopt::SolverOptions { max_iter: 3000, ..Default::default() };
+        let r0 = solve(&mut coarse, g0, &opts0, |_| true).unwrap();
+        println!("coarse ({n0} intervals): {} after {} iterations, {:.1} s", r0.status, r0.iterations, r0.seconds);
+        start = predgait_ocp::setup::interpolated_guess(&coarse, &r0.x, &nlp);
+    }
     let start_copy = start.clone();
     println!("cost terms at the start: {:?}", predgait_ocp::results::cost_terms(&nlp, &start));
     let mut opts = predgait_ipopt::SolverOptions { max_iter: a.get(5).map(|v| v.parse().unwrap()).unwrap_or(1000), ..Default::default() };

@@ -564,3 +564,38 @@ pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osi
     x[last] = tf;
     Ok(x)
 }
+
+/// The solution `x_prev` of a problem on another mesh as a guess for `next`
+/// (same model and variables): every state and control interpolated
+/// linearly in normalized time between the previous points, the duration
+/// kept. Used to refine a coarse solution (mesh continuation).
+pub fn interpolated_guess(prev: &GaitNlp, x_prev: &[f64], next: &GaitNlp) -> Vec<f64> {
+    let l = next.layout;
+    let (ns, nu) = (l.n_states(), l.n_controls());
+    let tau = &next.radau.tau;
+    // Normalized times of the previous state points and collocation points.
+    let time = |nlp: &GaitNlp, p: usize| -> f64 { ((p / 3) as f64 + nlp.radau.tau[p % 3]) / nlp.settings.mesh_intervals as f64 };
+    let prev_states: Vec<f64> = (0..prev.n_state_points()).map(|p| time(prev, p)).collect();
+    let prev_controls: Vec<f64> = (0..prev.n_collocation()).map(|c| time(prev, c + 1)).collect();
+    let interp = |ts: &[f64], t: f64, value: &dyn Fn(usize) -> f64| -> f64 {
+        let k = ts.partition_point(|&v| v <= t).clamp(1, ts.len().max(2) - 1);
+        let (ta, tb) = (ts[k - 1], ts[k]);
+        let w = if tb > ta { ((t - ta) / (tb - ta)).clamp(0.0, 1.0) } else { 0.0 };
+        value(k - 1) * (1.0 - w) + value(k) * w
+    };
+    let mut x = vec![0.0; next.n_variables()];
+    for p in 0..next.n_state_points() {
+        let t = ((p / 3) as f64 + tau[p % 3]) / next.settings.mesh_intervals as f64;
+        for i in 0..ns {
+            x[next.state(p, i)] = interp(&prev_states, t, &|q| x_prev[prev.state(q, i)]);
+        }
+    }
+    for c in 0..next.n_collocation() {
+        let t = ((c + 1) / 3) as f64 / next.settings.mesh_intervals as f64 + tau[(c + 1) % 3] / next.settings.mesh_intervals as f64;
+        for i in 0..nu {
+            x[next.control(c, i)] = interp(&prev_controls, t, &|q| x_prev[prev.control(q, i)]);
+        }
+    }
+    x[next.final_time()] = x_prev[prev.final_time()];
+    x
+}

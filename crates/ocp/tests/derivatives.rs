@@ -97,3 +97,40 @@ fn check_with(path: &std::path::Path, settings: SimulationSettings) {
         nlp.sparsity.n_colors
     );
 }
+
+/// Evaluations are pure functions of x: the same point gives bit-identical
+/// constraints, Jacobian and gradient whatever was evaluated before (each
+/// thread reuses its workspace across points, so leftover state would show).
+#[test]
+fn evaluation_is_deterministic() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    let model = predgait_model::load_model(&p).expect("run scripts/fetch-models.sh");
+    let mut nlp = build(model, &SimulationSettings { mesh_intervals: 6, speed: 1.2, ..Default::default() }).unwrap();
+    let (lo, hi) = nlp.variable_bounds();
+    let point = |phase: f64| -> Vec<f64> {
+        nlp.guess
+            .iter()
+            .enumerate()
+            .map(|(i, &g)| (g + 0.05 * (hi[i] - lo[i]).min(2.0) * ((i as f64 * 0.77 + phase).sin())).clamp(lo[i], hi[i]))
+            .collect()
+    };
+    let (x1, x2) = (point(0.0), point(1.3));
+    let eval = |nlp: &mut predgait_ocp::transcription::GaitNlp, x: &[f64]| {
+        let mut g = vec![0.0; nlp.n_constraints()];
+        nlp.constraints(x, &mut g);
+        let mut j = vec![0.0; nlp.jacobian_structure().len()];
+        nlp.jacobian_values(x, &mut j);
+        let mut grad = vec![0.0; x.len()];
+        nlp.gradient(x, &mut grad);
+        (g, j, grad, nlp.objective(x))
+    };
+    let first = eval(&mut nlp, &x1);
+    for _ in 0..3 {
+        eval(&mut nlp, &x2);
+        let again = eval(&mut nlp, &x1);
+        assert!(first.0.iter().zip(&again.0).all(|(a, b)| a.to_bits() == b.to_bits()), "constraints differ");
+        assert!(first.1.iter().zip(&again.1).all(|(a, b)| a.to_bits() == b.to_bits()), "Jacobian differs");
+        assert!(first.2.iter().zip(&again.2).all(|(a, b)| a.to_bits() == b.to_bits()), "gradient differs");
+        assert_eq!(first.3.to_bits(), again.3.to_bits());
+    }
+}

@@ -60,6 +60,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
+mod reproducible;
+pub use reproducible::single_threaded_blas;
 use ffi::{Bool, Index, Number, FALSE, TRUE};
 // The IPOPT 3.14 static library compiled by ipopt-src.
 #[cfg(feature = "ipopt-src")]
@@ -301,6 +303,7 @@ pub fn solve<P: Nlp>(
     mut on_iteration: impl FnMut(&IterationInfo) -> bool,
 ) -> Result<SolveResult, IpoptError> {
     let start = Instant::now();
+    reproducible::prepare();
     let n = problem.n();
     let m = problem.m();
     let n_i = to_index(n, "n")?;

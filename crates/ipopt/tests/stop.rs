@@ -146,3 +146,10 @@ fn panicking_callbacks_become_errors() {
     let r = solve(&mut Hs071::new(true), &SolverOptions::default(), |_| true).unwrap();
     assert!(r.status.is_success());
 }
+
+/// The process's OpenBLAS (Debian's IPOPT reaches it through libblas) is
+/// found and set to one thread.
+#[test]
+fn openblas_is_found() {
+    assert!(predgait_ipopt::single_threaded_blas(), "openblas_set_num_threads not found in the process");
+}

@@ -3,7 +3,8 @@
 //! mesh from the child's measured gait, full cycle and half cycle with
 //! left/right symmetry. The solution is checked independently of IPOPT's
 //! verdict: every constraint holds, the cycle is periodic (mirrored for the
-//! half cycle) and the pelvis moves at the imposed speed.
+//! half cycle) and the pelvis moves at the imposed speed; a second solve of
+//! the same problem ends at the same point.
 use predgait_ocp::setup::{build_with_guess, Guess, SimulationSettings};
 use predgait_ocp::solve::solve;
 use std::path::PathBuf;
@@ -36,9 +37,17 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
     let mut nlp = build_with_guess(model, &s, &guess).unwrap();
     let opts = predgait_ipopt::SolverOptions { max_iter: 1500, ..Default::default() };
     let start = nlp.guess.clone();
+    let r_start = start.clone();
     let r = solve(&mut nlp, start, &opts, |_| true).unwrap();
     println!("half_cycle {half_cycle}, N {mesh}: {} after {} iterations, objective {:.3}", r.status, r.iterations, r.objective);
     assert!(r.status.is_success(), "{}", r.status);
+    if !half_cycle {
+        // Reproducible: the same problem takes the same path (predgait_ipopt
+        // runs SCOTCH and OpenBLAS single-threaded for this).
+        let again = solve(&mut nlp, r_start.clone(), &opts, |_| true).unwrap();
+        assert_eq!(again.iterations, r.iterations);
+        assert!(again.x.iter().zip(&r.x).all(|(a, b)| a.to_bits() == b.to_bits()), "a second solve ended elsewhere");
+    }
 
     // Independent checks on the returned point (unscaled constraints).
     let x = &r.x;

@@ -52,8 +52,16 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                         _ => return Err(format!("{file}: {k}: expected \"full\" or \"half\", found {v}")),
                     }
                 }
-                ("simulation", "mesh_intervals") => s.mesh_intervals = num(v, &k, &file)? as usize,
-                ("simulation", "speed") => s.speed = num(v, &k, &file)?,
+                ("simulation", "mesh_intervals") => {
+                    s.mesh_intervals =
+                        v.as_integer().filter(|n| *n >= 2).ok_or_else(|| format!("{file}: {k}: expected an integer ≥ 2, found {v}"))?
+                            as usize
+                }
+                ("simulation", "speed") => {
+                    s.speed = Some(num(v, &k, &file)?)
+                        .filter(|x| *x > 0.0)
+                        .ok_or_else(|| format!("{file}: {k}: expected a positive speed (m/s), found {v}"))?
+                }
                 ("simulation", "final_time_bounds") => s.final_time_bounds = pair(v, &k, &file)?,
                 ("simulation", "activation_bounds") => s.activation_bounds = pair(v, &k, &file)?,
                 ("simulation", "velocity_bound_factor") => s.velocity_bound_factor = num(v, &k, &file)?,
@@ -194,11 +202,33 @@ fn read_personalization(path: &Path, variant: &str, s: &mut SimulationSettings) 
     Ok(())
 }
 
+/// The personalized parameters a run applied (from --personalization), as
+/// comment lines of settings.toml: repeating the run needs the same
+/// --personalization/--variant.
+fn personalization_comment(s: &SimulationSettings) -> String {
+    let mut out = String::new();
+    for o in &s.muscle_overrides {
+        let f = |name: &str, v: Option<f64>| v.map(|v| format!(" {name} = {v}")).unwrap_or_default();
+        out += &format!(
+            "# personalized muscle {}:{}{}{}{}\n",
+            o.muscle,
+            f("active_force_scale", o.active_force_scale),
+            f("max_isometric_force", o.max_isometric_force),
+            f("optimal_fiber_length", o.optimal_fiber_length),
+            f("tendon_slack_length", o.tendon_slack_length)
+        );
+    }
+    for o in &s.limit_torque_onsets {
+        out += &format!("# personalized limit torque {}: lower onset {} rad, upper onset {} rad\n", o.coordinate, o.lower, o.upper);
+    }
+    out
+}
+
 fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess: &str) -> String {
     let w = &s.weights;
     let mut out = format!(
-        "# predgait simulate settings (repeat with --config this file)\n# model = \"{}\"\n# guess = \"{}\"\n\n[simulation]\ngait_cycle = \"{}\"\nmesh_intervals = {}\nspeed = {}\nfinal_time_bounds = [{}, {}]\nactivation_bounds = [{}, {}]\nvelocity_bound_factor = {}\nacceleration_bound_factor = {}\npelvis_height_factors = [{}, {}]\njoint_damping = {}\npredsim_limit_torques = {}\n",
-        model.display(), guess, if s.half_cycle { "half" } else { "full" }, s.mesh_intervals, s.speed, s.final_time_bounds[0], s.final_time_bounds[1], s.activation_bounds[0], s.activation_bounds[1],
+        "# predgait simulate settings (repeat with --config this file)\n# model = \"{}\"\n# guess = \"{}\"\n{}\n[simulation]\ngait_cycle = \"{}\"\nmesh_intervals = {}\nspeed = {}\nfinal_time_bounds = [{}, {}]\nactivation_bounds = [{}, {}]\nvelocity_bound_factor = {}\nacceleration_bound_factor = {}\npelvis_height_factors = [{}, {}]\njoint_damping = {}\npredsim_limit_torques = {}\n",
+        model.display(), guess, personalization_comment(s), if s.half_cycle { "half" } else { "full" }, s.mesh_intervals, s.speed, s.final_time_bounds[0], s.final_time_bounds[1], s.activation_bounds[0], s.activation_bounds[1],
         s.velocity_bound_factor, s.acceleration_bound_factor, s.pelvis_height_factors[0], s.pelvis_height_factors[1], s.joint_damping, s.predsim_limit_torques
     );
     if let Some(k) = s.tendon_stiffness {
@@ -475,4 +505,18 @@ fn solve_guess(
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?)
         .map_err(|e| e.to_string())?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::select_solution;
+    use serde_json::json;
+
+    #[test]
+    fn lowest_cost_converged_solution_is_selected() {
+        let s = |c: bool, f: f64| json!({"converged": c, "objective": f});
+        assert_eq!(select_solution(&[s(true, 3.0), s(false, 1.0), s(true, 2.0)]), 2);
+        assert_eq!(select_solution(&[s(true, 3.0), s(false, 1.0)]), 0);
+        assert_eq!(select_solution(&[s(false, 3.0), s(false, 1.0)]), 1);
+    }
 }

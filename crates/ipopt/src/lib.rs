@@ -61,8 +61,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
 mod reproducible;
-pub use reproducible::single_threaded_blas;
 use ffi::{Bool, Index, Number, FALSE, TRUE};
+pub use reproducible::single_threaded_blas;
 // The IPOPT 3.14 static library compiled by ipopt-src.
 #[cfg(feature = "ipopt-src")]
 extern crate ipopt_src as _;

@@ -211,12 +211,11 @@ pub fn muscle_rates<T: Scalar>(
     let mut heat = activation + maintenance + shortening;
     if set.enforce_minimum_heat_rate_per_muscle {
         let min = T::from(mass);
-        heat = if sm && set.heat_rate_floor_per_kg {
-            // On the rate per kg: h/m + (1 − h/m)·step(1 − h/m), times m.
-            let per_kg = heat / mass;
-            conditional(true, -per_kg + 1.0, per_kg, T::one(), set.heat_rate_smoothing) * mass
-        } else if sm {
-            conditional(true, -heat + mass, heat, min, set.heat_rate_smoothing)
+        heat = if sm {
+            // Smoothed on the rate per kg, h/m + (1 − h/m)·step(b(1 − h/m)),
+            // is the same switch on the rate in W with steepness b/m.
+            let b = if set.heat_rate_floor_per_kg { set.heat_rate_smoothing / mass } else { set.heat_rate_smoothing };
+            conditional(true, -heat + mass, heat, min, b)
         } else if heat.re() < mass {
             min
         } else {

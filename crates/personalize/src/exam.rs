@@ -108,7 +108,10 @@ impl ClinicalExam {
             return Ok(());
         }
         let kind = kind_of(&canon);
-        let value = if is_missing(text) {
+        // "none" is a graded answer for the plantarflexion deficit, and means
+        // "not measured" everywhere else.
+        let graded_none = kind == FieldKind::PlantarflexionDeficit && text.trim().eq_ignore_ascii_case("none");
+        let value = if is_missing(text) && !graded_none {
             None
         } else if kind == FieldKind::Other {
             text.trim().parse::<f64>().ok()

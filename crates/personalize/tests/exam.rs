@@ -93,3 +93,14 @@ fn malformed_exams_name_the_field() {
     let e = read_exam(&tmp("broken.xlsx", "not a zip")).unwrap_err().to_string();
     assert!(e.contains("broken.xlsx") && e.contains("cannot read workbook"), "{e}");
 }
+
+/// "none" grades the plantarflexion deficit (0) while it marks any other
+/// field as not measured.
+#[test]
+fn graded_none_for_the_plantarflexion_deficit() {
+    let p = tmp("pf_none.csv", "PF_deficit_R,none\nPF_deficit_L,severe\nstrength_Hpext_R,none\n");
+    let e = read_exam(&p).unwrap();
+    assert_eq!(e.value("PF_deficit_R"), Some(0.0));
+    assert_eq!(e.value("PF_deficit_L"), Some(2.0));
+    assert_eq!(e.value("strength_Hpext_R"), None);
+}

@@ -296,6 +296,10 @@ pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization
         }
     }
     notes.extend(contractures_gen.notes.iter().cloned());
+    if geo.is_some() {
+        // The fits on the GEO model have notes of their own.
+        notes.extend(contractures_geo.notes.iter().map(|n| format!("GEO: {n}")));
+    }
     Ok(Personalization {
         participant: part.clone(),
         exam,

@@ -572,7 +572,6 @@ pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osi
 pub fn interpolated_guess(prev: &GaitNlp, x_prev: &[f64], next: &GaitNlp) -> Vec<f64> {
     let l = next.layout;
     let (ns, nu) = (l.n_states(), l.n_controls());
-    let tau = &next.radau.tau;
     // Normalized times of the previous state points and collocation points.
     let time = |nlp: &GaitNlp, p: usize| -> f64 { ((p / 3) as f64 + nlp.radau.tau[p % 3]) / nlp.settings.mesh_intervals as f64 };
     let prev_states: Vec<f64> = (0..prev.n_state_points()).map(|p| time(prev, p)).collect();
@@ -585,13 +584,13 @@ pub fn interpolated_guess(prev: &GaitNlp, x_prev: &[f64], next: &GaitNlp) -> Vec
     };
     let mut x = vec![0.0; next.n_variables()];
     for p in 0..next.n_state_points() {
-        let t = ((p / 3) as f64 + tau[p % 3]) / next.settings.mesh_intervals as f64;
+        let t = time(next, p);
         for i in 0..ns {
             x[next.state(p, i)] = interp(&prev_states, t, &|q| x_prev[prev.state(q, i)]);
         }
     }
     for c in 0..next.n_collocation() {
-        let t = ((c + 1) / 3) as f64 / next.settings.mesh_intervals as f64 + tau[(c + 1) % 3] / next.settings.mesh_intervals as f64;
+        let t = time(next, c + 1);
         for i in 0..nu {
             x[next.control(c, i)] = interp(&prev_controls, t, &|q| x_prev[prev.control(q, i)]);
         }

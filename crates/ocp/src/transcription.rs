@@ -470,19 +470,22 @@ impl GaitNlp {
         let per = l.n_constraints() + l.n_states();
         if r >= self.row_periodic() {
             let k = r - self.row_periodic();
-            return if k + 1 == l.n_states() { "average speed".into() } else { format!("periodicity row {k}") };
+            // Periodicity rows skip the forward translation's position.
+            let fx = l.q(self.settings.forward_coordinate);
+            let state = if k < fx { k } else { k + 1 };
+            return if k + 1 == l.n_states() { "average speed".into() } else { format!("periodicity of {}", self.input_name(state)) };
         }
         let (c, k) = (r / per, r % per);
-        let what = if k < l.nq {
-            format!("skeletal dynamics of {}", model.coordinates[k].name)
-        } else if k < l.nq + l.nm {
-            format!("Hill equilibrium of {}", model.muscles[k - l.nq].name)
-        } else if k < l.nq + 2 * l.nm {
-            format!("activation-rate lower bound of {}", model.muscles[k - l.nq - l.nm].name)
-        } else if k < l.nq + 3 * l.nm {
-            format!("activation-rate upper bound of {}", model.muscles[k - l.nq - 2 * l.nm].name)
+        let what = if k < l.out_hill(0) {
+            format!("skeletal dynamics of {}", model.coordinates[k - l.out_dyn(0)].name)
+        } else if k < l.out_act_lo(0) {
+            format!("Hill equilibrium of {}", model.muscles[k - l.out_hill(0)].name)
+        } else if k < l.out_act_hi(0) {
+            format!("activation-rate lower bound of {}", model.muscles[k - l.out_act_lo(0)].name)
+        } else if k < l.out_dist(0) {
+            format!("activation-rate upper bound of {}", model.muscles[k - l.out_act_hi(0)].name)
         } else if k < l.n_constraints() {
-            let d = &self.dynamics.distances[k - l.nq - 3 * l.nm];
+            let d = &self.dynamics.distances[k - l.out_dist(0)];
             format!("distance between {} and {}", model.bodies[d.body_a].name, model.bodies[d.body_b].name)
         } else {
             format!("collocation defect of state {}", k - l.n_constraints())
@@ -490,43 +493,43 @@ impl GaitNlp {
         format!("collocation point {c}: {what}")
     }
 
+    /// Name of point input i (states, then controls), by the layout's offsets.
+    fn input_name(&self, i: usize) -> String {
+        let l = self.layout;
+        let model = &self.dynamics.model;
+        if i < l.qd(0) {
+            format!("q {}", model.coordinates[i - l.q(0)].name)
+        } else if i < l.a(0) {
+            format!("qdot {}", model.coordinates[i - l.qd(0)].name)
+        } else if i < l.ft(0) {
+            format!("a {}", model.muscles[i - l.a(0)].name)
+        } else if i < l.aa(0) {
+            format!("FT {}", model.muscles[i - l.ft(0)].name)
+        } else if i < l.qdd(0) {
+            format!("actuator activation {}", i - l.aa(0))
+        } else if i < l.da(0) {
+            format!("qddot {}", model.coordinates[i - l.qdd(0)].name)
+        } else if i < l.dft(0) {
+            format!("da/dt {}", model.muscles[i - l.da(0)].name)
+        } else if i < l.ea(0) {
+            format!("dFT/dt {}", model.muscles[i - l.dft(0)].name)
+        } else {
+            format!("actuator excitation {}", i - l.ea(0))
+        }
+    }
+
     /// What variable `v` is, for diagnostics.
     pub fn describe_variable(&self, v: usize) -> String {
         let l = self.layout;
-        let model = &self.dynamics.model;
         if v == self.final_time() {
             return "final time".into();
         }
-        let name = |i: usize| -> String {
-            if i < l.nq {
-                format!("q {}", model.coordinates[i].name)
-            } else if i < 2 * l.nq {
-                format!("qdot {}", model.coordinates[i - l.nq].name)
-            } else if i < 2 * l.nq + l.nm {
-                format!("a {}", model.muscles[i - 2 * l.nq].name)
-            } else if i < 2 * l.nq + 2 * l.nm {
-                format!("FT {}", model.muscles[i - 2 * l.nq - l.nm].name)
-            } else if i < l.n_states() {
-                format!("actuator activation {}", i - 2 * l.nq - 2 * l.nm)
-            } else {
-                let j = i - l.n_states();
-                if j < l.nq {
-                    format!("qddot {}", model.coordinates[j].name)
-                } else if j < l.nq + l.nm {
-                    format!("da/dt {}", model.muscles[j - l.nq].name)
-                } else if j < l.nq + 2 * l.nm {
-                    format!("dFT/dt {}", model.muscles[j - l.nq - l.nm].name)
-                } else {
-                    format!("actuator excitation {}", j - l.nq - 2 * l.nm)
-                }
-            }
-        };
         let base = self.n_state_points() * l.n_states();
         if v < base {
-            format!("state point {}: {}", v / l.n_states(), name(v % l.n_states()))
+            format!("state point {}: {}", v / l.n_states(), self.input_name(v % l.n_states()))
         } else {
             let c = (v - base) / l.n_controls();
-            format!("collocation point {c}: {}", name(l.n_states() + (v - base) % l.n_controls()))
+            format!("collocation point {c}: {}", self.input_name(l.n_states() + (v - base) % l.n_controls()))
         }
     }
 

@@ -3,6 +3,7 @@
 
 use crate::args::Args;
 use predgait_ocp::results::{cost_of_transport, cost_terms, stance_percent, trajectories, write_trajectories};
+use predgait_ocp::bounds::{CoordinateBounds, CoordinateBoundsSource};
 use predgait_ocp::setup::{build_with_guess, DistanceSpec, Guess, SimulationSettings};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -36,9 +37,16 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
     let doc: toml::Table = text.parse().map_err(|e| format!("{file}: invalid TOML: {e}"))?;
+    let mut bound_overrides = Vec::new();
+    let mut distances = Vec::new();
+    let mut body_height = None;
     for (section, table) in &doc {
         if section == "distance" {
-            s.distance_constraints = read_distances(table, &file)?;
+            distances = read_distances(table, &file)?;
+            continue;
+        }
+        if section == "coordinate_bounds" {
+            bound_overrides = read_coordinate_bounds(table, &file)?;
             continue;
         }
         let t = table.as_table().ok_or_else(|| format!("{file}: [{section}] must be a table"))?;
@@ -67,7 +75,35 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("simulation", "velocity_bound_factor") => s.velocity_bound_factor = num(v, &k, &file)?,
                 ("simulation", "acceleration_bound_factor") => s.acceleration_bound_factor = num(v, &k, &file)?,
                 ("simulation", "pelvis_height_factors") => s.pelvis_height_factors = pair(v, &k, &file)?,
+                ("simulation", "pelvis_height_bounds") => s.pelvis_height_bounds = Some(pair(v, &k, &file)?),
+                ("simulation", "body_height") => {
+                    let h = num(v, &k, &file)?;
+                    if h <= 0.0 {
+                        return Err(format!("{file}: {k}: expected a positive height (m), found {v}"));
+                    }
+                    body_height = Some(h)
+                }
                 ("simulation", "joint_damping") => s.joint_damping = num(v, &k, &file)?,
+                ("simulation", "coordinate_damping") => s.coordinate_damping = name_values(v, &k, &file)?,
+                ("simulation", "coordinate_stiffness") => s.coordinate_stiffness = name_values(v, &k, &file)?,
+                ("simulation", "remove_muscles") => {
+                    let a = v.as_array().ok_or_else(|| format!("{file}: {k}: expected a list of muscle names"))?;
+                    s.removed_muscles = a
+                        .iter()
+                        .map(|m| m.as_str().map(str::to_string).ok_or_else(|| format!("{file}: {k}: expected muscle names, found {m}")))
+                        .collect::<Result<_, _>>()?;
+                }
+                ("simulation", "coordinate_bounds") => {
+                    let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\", \"model\" or a CSV file"))?;
+                    s.coordinate_bounds = match CoordinateBoundsSource::parse(name) {
+                        Some(src) => src.rows(),
+                        None => {
+                            let csv = path.parent().unwrap_or(Path::new(".")).join(name);
+                            let text = std::fs::read_to_string(&csv).map_err(|e| format!("{file}: {k}: {}: {e}", csv.display()))?;
+                            predgait_ocp::bounds::read_csv(&text, &csv.display().to_string())?
+                        }
+                    }
+                }
                 ("simulation", "predsim_limit_torques") => {
                     s.predsim_limit_torques = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?
                 }
@@ -110,12 +146,54 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
             }
         }
     }
+    predgait_ocp::bounds::merge(&mut s.coordinate_bounds, &bound_overrides);
+    // Distances given for a reference height scale with the body height.
+    s.distance_constraints = Vec::new();
+    for (i, (mut d, reference)) in distances.into_iter().enumerate() {
+        if let Some(r) = reference {
+            let h = body_height.ok_or_else(|| {
+                format!("{file}: distance[{}].reference_height needs simulation.body_height (the subject's height, m)", i + 1)
+            })?;
+            d.min *= h / r;
+            d.max *= h / r;
+        }
+        s.distance_constraints.push(d);
+    }
     Ok(())
 }
 
+/// A table of name = number (coordinate_damping, coordinate_stiffness).
+fn name_values(v: &toml::Value, key: &str, file: &str) -> Result<Vec<(String, f64)>, String> {
+    let t = v.as_table().ok_or_else(|| format!("{file}: {key}: expected a table of coordinate = value"))?;
+    t.iter().map(|(n, x)| Ok((n.clone(), num(x, &format!("{key}.{n}"), file)?))).collect()
+}
+
+/// `[coordinate_bounds.NAME]` tables with optional q, qdot, qddot = [lower, upper].
+fn read_coordinate_bounds(v: &toml::Value, file: &str) -> Result<Vec<CoordinateBounds>, String> {
+    let t = v.as_table().ok_or_else(|| format!("{file}: [coordinate_bounds] must be a table"))?;
+    t.iter()
+        .map(|(name, row)| {
+            let k = format!("coordinate_bounds.{name}");
+            let r = row.as_table().ok_or_else(|| format!("{file}: {k}: expected a table with q, qdot, qddot"))?;
+            let mut b = CoordinateBounds { coordinate: name.clone(), q: None, qdot: None, qddot: None };
+            for (key, x) in r {
+                let p = Some(pair(x, &format!("{k}.{key}"), file)?);
+                match key.as_str() {
+                    "q" => b.q = p,
+                    "qdot" => b.qdot = p,
+                    "qddot" => b.qddot = p,
+                    _ => return Err(format!("{file}: unknown setting '{k}.{key}' (expected q, qdot, qddot)")),
+                }
+            }
+            Ok(b)
+        })
+        .collect()
+}
+
 /// `[[distance]]` tables: body_a, body_b, min, max (m), optional point_a /
-/// point_b (body-frame offsets, m).
-fn read_distances(v: &toml::Value, file: &str) -> Result<Vec<DistanceSpec>, String> {
+/// point_b (body-frame offsets, m) and reference_height (m: min and max are
+/// for a body of that height and scale with simulation.body_height).
+fn read_distances(v: &toml::Value, file: &str) -> Result<Vec<(DistanceSpec, Option<f64>)>, String> {
     let arr = v.as_array().ok_or_else(|| format!("{file}: distance: expected [[distance]] tables"))?;
     arr.iter()
         .enumerate()
@@ -138,18 +216,25 @@ fn read_distances(v: &toml::Value, file: &str) -> Result<Vec<DistanceSpec>, Stri
                 num(t.get(name).ok_or_else(|| format!("{file}: {k}.{name}: missing"))?, &format!("{k}.{name}"), file)
             };
             for key in t.keys() {
-                if !["body_a", "body_b", "point_a", "point_b", "min", "max"].contains(&key.as_str()) {
+                if !["body_a", "body_b", "point_a", "point_b", "min", "max", "reference_height"].contains(&key.as_str()) {
                     return Err(format!("{file}: unknown setting '{k}.{key}'"));
                 }
             }
-            Ok(DistanceSpec {
+            let reference = match t.get("reference_height") {
+                None => None,
+                Some(_) => Some(value("reference_height")?).filter(|r| *r > 0.0).map(Some).ok_or_else(|| {
+                    format!("{file}: {k}.reference_height: expected a positive height (m)")
+                })?,
+            };
+            let spec = DistanceSpec {
                 body_a: text("body_a")?,
                 point_a: point("point_a")?,
                 body_b: text("body_b")?,
                 point_b: point("point_b")?,
                 min: value("min")?,
                 max: value("max")?,
-            })
+            };
+            Ok((spec, reference))
         })
         .collect()
 }
@@ -244,6 +329,21 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if let Some(t) = s.guess_final_time {
         out += &format!("guess_final_time = {t}\n");
     }
+    if let Some([a, b]) = s.pelvis_height_bounds {
+        out += &format!("pelvis_height_bounds = [{a}, {b}]\n");
+    }
+    let table = |v: &[(String, f64)]| v.iter().map(|(m, f)| format!("{m} = {f}")).collect::<Vec<_>>().join(", ");
+    if !s.coordinate_damping.is_empty() {
+        out += &format!("coordinate_damping = {{ {} }}\n", table(&s.coordinate_damping));
+    }
+    if !s.coordinate_stiffness.is_empty() {
+        out += &format!("coordinate_stiffness = {{ {} }}\n", table(&s.coordinate_stiffness));
+    }
+    if !s.removed_muscles.is_empty() {
+        out += &format!("remove_muscles = [{}]\n", s.removed_muscles.iter().map(|m| format!("\"{m}\"")).collect::<Vec<_>>().join(", "));
+    }
+    // The resolved table, so that a re-run needs no other file.
+    out += "coordinate_bounds = \"model\"\n";
     if !s.tendon_stiffness_scale.is_empty() {
         out += "tendon_stiffness_scale = { ";
         out += &s.tendon_stiffness_scale.iter().map(|(m, f)| format!("{m} = {f}")).collect::<Vec<_>>().join(", ");
@@ -264,6 +364,14 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if !contact.is_empty() {
         out += "\n[contact]\n";
         out += &contact.concat();
+    }
+    if !s.coordinate_bounds.is_empty() {
+        out += "\n[coordinate_bounds]\n";
+        let b = |p: Option<[f64; 2]>, k: &str| p.map(|[a, b]| format!("{k} = [{a}, {b}]"));
+        for r in &s.coordinate_bounds {
+            let items: Vec<String> = [b(r.q, "q"), b(r.qdot, "qdot"), b(r.qddot, "qddot")].into_iter().flatten().collect();
+            out += &format!("{} = {{ {} }}\n", r.coordinate, items.join(", "));
+        }
     }
     for d in &s.distance_constraints {
         let p = |v: [f64; 3]| format!("[{}, {}, {}]", v[0], v[1], v[2]);

@@ -3,6 +3,7 @@
 //! direct collocation, exact sparse derivatives by dual numbers with column
 //! coloring, solved by IPOPT.
 
+pub mod bounds;
 pub mod collocation;
 pub mod point;
 pub mod results;

@@ -110,8 +110,14 @@ pub struct PointDynamics {
     pub layout: PointLayout,
     /// Indices (into `forces.actuators`) of activation actuators, in state order.
     pub activation_actuators: Vec<usize>,
-    /// Joint damping (N·m·s/rad) on every non-root coordinate.
-    pub joint_damping: f64,
+    /// Linear damping d (N·m·s/rad) per coordinate, τ = −d q̇ (PredSim: 0.1
+    /// on every non-root coordinate, 2 on the MTP joints of Falisse et al.
+    /// 2022); not in the passive-torque cost term.
+    pub damping: Vec<f64>,
+    /// Linear stiffness k (N·m/rad) per coordinate about q = 0, τ = −k q
+    /// (PredSim's MTP spring, 25 N·m/rad in Falisse et al. 2022); not in the
+    /// passive-torque cost term.
+    pub stiffness: Vec<f64>,
     /// True for coordinates of the joint attached to ground (no actuation).
     pub is_root: Vec<bool>,
     /// Divisor of the dynamics residuals (N·m), so IPOPT sees O(1) numbers.
@@ -142,7 +148,9 @@ impl PointDynamics {
         let activation_actuators: Vec<usize> =
             forces.actuators.iter().enumerate().filter(|(_, a)| matches!(a.kind, ActuatorKind::Activation(_))).map(|(i, _)| i).collect();
         let layout = PointLayout { nq: model.n_coordinates(), nm: model.muscles.len(), na: activation_actuators.len(), nd: 0 };
-        let is_root = model.coordinates.iter().map(|c| model.joints[c.joint].parent == 0).collect();
+        let is_root: Vec<bool> = model.coordinates.iter().map(|c| model.joints[c.joint].parent == 0).collect();
+        let damping = is_root.iter().map(|&r| if r { 0.0 } else { joint_damping }).collect();
+        let stiffness = vec![0.0; is_root.len()];
         let dynamics_scale = (model.mass() * 9.81 * 0.1).max(1.0);
         PointDynamics {
             model,
@@ -151,7 +159,8 @@ impl PointDynamics {
             forces,
             layout,
             activation_actuators,
-            joint_damping,
+            damping,
+            stiffness,
             is_root,
             dynamics_scale,
             length_dependence: smooth_fiber_length_dependence(),
@@ -236,8 +245,11 @@ impl PointDynamics {
         }
         for i in 0..l.nq {
             out.push((l.out_dyn(i), l.qdd(i)));
-            if !self.is_root[i] {
+            if self.damping[i] != 0.0 {
                 out.push((l.out_dyn(i), l.qd(i)));
+            }
+            if self.stiffness[i] != 0.0 {
+                out.push((l.out_dyn(i), l.q(i)));
             }
         }
         out
@@ -276,8 +288,11 @@ impl PointDynamics {
         }
         for i in 0..nq {
             let mut applied = ws.passive[i];
-            if !self.is_root[i] {
-                applied -= qd[i] * self.joint_damping;
+            if self.damping[i] != 0.0 {
+                applied -= qd[i] * self.damping[i];
+            }
+            if self.stiffness[i] != 0.0 {
+                applied -= q[i] * self.stiffness[i];
             }
             tau[i] -= applied;
             out[l.out_tp(i)] = ws.passive[i];

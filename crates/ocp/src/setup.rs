@@ -2,6 +2,7 @@
 //! force elements, bounds (documented rules after PredSim), quasi-random
 //! initial guess.
 
+use crate::bounds::{CoordinateBounds, CoordinateBoundsSource};
 use crate::point::{DistanceConstraint, PointDynamics};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
 use predgait_model::force_elements::{ForceElements, PassiveElement};
@@ -105,14 +106,29 @@ pub struct SimulationSettings {
     pub limit_torque_onsets: Vec<LimitTorqueOnsets>,
     pub final_time_bounds: [f64; 2],
     pub activation_bounds: [f64; 2],
+    /// Bounds of q, q̇, q̈ by coordinate (default: PredSim's table); the
+    /// coordinates without a row, or a row's missing bounds, follow the
+    /// .osim range and the factors below.
+    pub coordinate_bounds: Vec<CoordinateBounds>,
     /// Velocity bounds: ± factor × range of motion (rad/s, m/s).
     pub velocity_bound_factor: f64,
     /// Acceleration bounds: ± factor × range of motion.
     pub acceleration_bound_factor: f64,
     /// Pelvis height bounds as factors of the guess's pelvis height.
     pub pelvis_height_factors: [f64; 2],
+    /// Absolute pelvis height bounds (m), replacing the factors when given.
+    pub pelvis_height_bounds: Option<[f64; 2]>,
     /// Joint damping on all non-root coordinates (N·m·s/rad).
     pub joint_damping: f64,
+    /// Damping (N·m·s/rad) replacing `joint_damping` on selected coordinates
+    /// (exact or unsided names, e.g. ("mtp_angle", 2.0)).
+    pub coordinate_damping: Vec<(String, f64)>,
+    /// Linear stiffness about q = 0 (N·m/rad) on selected coordinates (e.g.
+    /// PredSim's MTP spring ("mtp_angle", 25.0)).
+    pub coordinate_stiffness: Vec<(String, f64)>,
+    /// Muscles left out of the problem (exact or unsided names, e.g. the
+    /// seed's "quad_fem" and "gem").
+    pub removed_muscles: Vec<String>,
     /// Add PredSim's exponential limit torques.
     pub predsim_limit_torques: bool,
     /// Scale of tendon stiffness per muscle-name prefix (e.g. ("soleus", 0.5)).
@@ -146,10 +162,15 @@ impl Default for SimulationSettings {
             limit_torque_onsets: Vec::new(),
             final_time_bounds: [0.1, 2.0],
             activation_bounds: [0.05, 1.0],
+            coordinate_bounds: CoordinateBoundsSource::PredSim.rows(),
             velocity_bound_factor: 10.0,
             acceleration_bound_factor: 155.0,
             pelvis_height_factors: [0.5, 1.2],
+            pelvis_height_bounds: None,
             joint_damping: 0.1,
+            coordinate_damping: Vec::new(),
+            coordinate_stiffness: Vec::new(),
+            removed_muscles: Vec::new(),
             predsim_limit_torques: true,
             tendon_stiffness_scale: Vec::new(),
             tendon_stiffness: Some(35.0),
@@ -237,7 +258,43 @@ pub fn build(model: Model, s: &SimulationSettings) -> Result<GaitNlp, String> {
     build_with_guess(model, s, &Guess::QuasiRandom)
 }
 
+/// True when `name` is `key` or `key` with a side suffix (`_r`, `_l`).
+pub fn matches_unsided(name: &str, key: &str) -> bool {
+    name == key || name.strip_suffix("_r").or_else(|| name.strip_suffix("_l")) == Some(key)
+}
+
+/// The model without the muscles named in `removed` (exact or unsided
+/// names); an error names any entry that matches no muscle.
+pub fn remove_muscles(mut model: Model, removed: &[String]) -> Result<Model, String> {
+    for r in removed {
+        if !model.muscles.iter().any(|m| matches_unsided(&m.name, r)) {
+            return Err(format!("remove_muscles: the model has no muscle '{r}' (nor '{r}_r'/'{r}_l')"));
+        }
+    }
+    model.muscles.retain(|m| !removed.iter().any(|r| matches_unsided(&m.name, r)));
+    Ok(model)
+}
+
+/// Per-coordinate values from (name, value) settings by exact or unsided
+/// name; an error names an entry that matches no coordinate.
+fn per_coordinate(model: &Model, entries: &[(String, f64)], what: &str, values: &mut [f64]) -> Result<(), String> {
+    for (key, v) in entries {
+        let mut any = false;
+        for (i, c) in model.coordinates.iter().enumerate() {
+            if matches_unsided(&c.name, key) {
+                values[i] = *v;
+                any = true;
+            }
+        }
+        if !any {
+            return Err(format!("{what}: the model has no coordinate '{key}' (nor '{key}_r'/'{key}_l')"));
+        }
+    }
+    Ok(())
+}
+
 fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>) -> Result<GaitNlp, String> {
+    let model = remove_muscles(model, &s.removed_muscles)?;
     let fx = forward_coordinate(&model)?;
     let surrogates = fit_model_surrogates(&model, &SurrogateOptions { tolerance: s.surrogate_tolerance, ..Default::default() })
         .map_err(|e| e.to_string())?;
@@ -254,6 +311,9 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         muscles.activation[k].smoothing = s.activation_dynamics_smoothing;
     }
     for o in &s.muscle_overrides {
+        if s.removed_muscles.iter().any(|r| matches_unsided(&o.muscle, r)) {
+            continue; // removed from the problem by configuration
+        }
         let k = model
             .muscles
             .iter()
@@ -347,6 +407,8 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         .collect::<Result<Vec<_>, String>>()?;
     let mut dynamics = PointDynamics::new(model, muscles, surrogates, forces, s.joint_damping).with_distance_constraints(distances);
     dynamics.length_dependence = length_dependence;
+    per_coordinate(&dynamics.model, &s.coordinate_damping, "coordinate_damping", &mut dynamics.damping)?;
+    per_coordinate(&dynamics.model, &s.coordinate_stiffness, "coordinate_stiffness", &mut dynamics.stiffness)?;
     let l = dynamics.layout;
     let model = &dynamics.model;
     let n_in = l.n_inputs();
@@ -355,22 +417,37 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     for (i, co) in model.coordinates.iter().enumerate() {
         let translational = co.motion_type == MotionType::Translational;
         let range = (co.range[1] - co.range[0]).min(if translational { 1.0 } else { std::f64::consts::TAU });
+        let row = crate::bounds::find(&s.coordinate_bounds, &co.name);
         let (mut qlo, mut qhi) = (co.range[0], co.range[1]);
+        if let Some([a, b]) = row.and_then(|r| r.q) {
+            (qlo, qhi) = (a, b);
+        }
+        // The forward translation starts at 0 and may travel the longest
+        // cycle at the target speed; the pelvis height follows the guess.
         if i == fx {
             (qlo, qhi) = (-1.0, 1.0 + 2.0 * s.speed * s.final_time_bounds[1]);
         } else if Some(i) == ty {
             let h = pelvis_height.unwrap_or(co.default_value);
-            (qlo, qhi) = (s.pelvis_height_factors[0] * h, s.pelvis_height_factors[1] * h);
+            (qlo, qhi) = match s.pelvis_height_bounds {
+                Some([a, b]) => (a, b),
+                None => (s.pelvis_height_factors[0] * h, s.pelvis_height_factors[1] * h),
+            };
         }
+        let v = s.velocity_bound_factor * range;
+        let mut qd = row.and_then(|r| r.qdot).unwrap_or([-v, v]);
+        let acc = s.acceleration_bound_factor * range;
+        let mut qdd = row.and_then(|r| r.qddot).unwrap_or([-acc, acc]);
         if co.locked {
             (qlo, qhi) = (co.default_value, co.default_value);
+            (qd, qdd) = ([0.0; 2], [0.0; 2]);
+        }
+        if !(qlo <= qhi && qd[0] <= qd[1] && qdd[0] <= qdd[1]) {
+            return Err(format!("coordinate '{}': empty bounds (q [{qlo}, {qhi}], q̇ {qd:?}, q̈ {qdd:?})", co.name));
         }
         lo[l.q(i)] = qlo;
         hi[l.q(i)] = qhi;
-        let v = if co.locked { 0.0 } else { s.velocity_bound_factor * range };
-        let acc = if co.locked { 0.0 } else { s.acceleration_bound_factor * range };
-        (lo[l.qd(i)], hi[l.qd(i)]) = (-v, v);
-        (lo[l.qdd(i)], hi[l.qdd(i)]) = (-acc, acc);
+        (lo[l.qd(i)], hi[l.qd(i)]) = (qd[0], qd[1]);
+        (lo[l.qdd(i)], hi[l.qdd(i)]) = (qdd[0], qdd[1]);
     }
     for m in 0..l.nm {
         let ad = &dynamics.muscles.activation[m];

@@ -2,8 +2,8 @@
 //! folder (summary.json, kinematics.mot, grf.mot, muscles.sto, settings.toml).
 
 use crate::args::Args;
-use predgait_ocp::results::{cost_of_transport, cost_terms, stance_percent, trajectories, write_trajectories};
 use predgait_ocp::bounds::{CoordinateBounds, CoordinateBoundsSource};
+use predgait_ocp::results::{cost_of_transport, cost_terms, stance_percent, trajectories, write_trajectories};
 use predgait_ocp::setup::{build_with_guess, DistanceSpec, Guess, SimulationSettings};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -222,9 +222,10 @@ fn read_distances(v: &toml::Value, file: &str) -> Result<Vec<(DistanceSpec, Opti
             }
             let reference = match t.get("reference_height") {
                 None => None,
-                Some(_) => Some(value("reference_height")?).filter(|r| *r > 0.0).map(Some).ok_or_else(|| {
-                    format!("{file}: {k}.reference_height: expected a positive height (m)")
-                })?,
+                Some(_) => Some(value("reference_height")?)
+                    .filter(|r| *r > 0.0)
+                    .map(Some)
+                    .ok_or_else(|| format!("{file}: {k}.reference_height: expected a positive height (m)"))?,
             };
             let spec = DistanceSpec {
                 body_a: text("body_a")?,
@@ -368,7 +369,9 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if !s.coordinate_bounds.is_empty() {
         out += "\n[coordinate_bounds]\n";
         let b = |p: Option<[f64; 2]>, k: &str| p.map(|[a, b]| format!("{k} = [{a}, {b}]"));
-        for r in &s.coordinate_bounds {
+        let mut rows: Vec<_> = s.coordinate_bounds.iter().collect();
+        rows.sort_by(|a, b| a.coordinate.cmp(&b.coordinate));
+        for r in rows {
             let items: Vec<String> = [b(r.q, "q"), b(r.qdot, "qdot"), b(r.qddot, "qddot")].into_iter().flatten().collect();
             out += &format!("{} = {{ {} }}\n", r.coordinate, items.join(", "));
         }

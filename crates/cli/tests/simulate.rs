@@ -171,3 +171,86 @@ fn several_guesses_and_a_personalized_variant() {
     assert!(err.contains("muscles.soleus_r.active_force_scale"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The settings PredSim's 3D models need, on the default model: coordinate
+/// bounds from a CSV in PredSim's layout plus a TOML override, per-coordinate
+/// stiffness and damping, a removed muscle, and distance constraints scaled
+/// with body height; settings.toml repeats them. Bad values name the key.
+#[test]
+fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
+    let dir = std::env::temp_dir().join(format!("predgait-sim-3dset-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("bounds.csv"),
+        "name,Qs_lower,Qs_upper,Qdots_lower,Qdots_upper,Qdotdots_lower,Qdotdots_upper\nknee_angle,-2.0,0.1,-20,20,-300,300\n",
+    )
+    .unwrap();
+    let cfg = dir.join("sim.toml");
+    std::fs::write(
+        &cfg,
+        "[simulation]\ncoordinate_bounds = \"bounds.csv\"\ncoordinate_stiffness = { ankle_angle = 25.0 }\n\
+         coordinate_damping = { ankle_angle = 2.0 }\nremove_muscles = [\"bifemsh\"]\nbody_height = 1.5\n\
+         [coordinate_bounds.hip_flexion_r]\nqdot = [-15.0, 15.0]\n\
+         [[distance]]\nbody_a = \"calcn_r\"\nbody_b = \"calcn_l\"\nmin = 0.09\nmax = 2.0\nreference_height = 1.8\n",
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let (code, err) =
+        simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "1", "--quiet", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    check_outputs(&out, 4);
+    let settings = std::fs::read_to_string(out.join("settings.toml")).unwrap();
+    for line in [
+        "coordinate_stiffness = { ankle_angle = 25 }",
+        "coordinate_damping = { ankle_angle = 2 }",
+        "remove_muscles = [\"bifemsh\"]",
+        "knee_angle = { q = [-2, 0.1], qdot = [-20, 20], qddot = [-300, 300] }",
+        "hip_flexion_r = { qdot = [-15, 15] }",
+        "min = 0.075",
+    ] {
+        assert!(settings.contains(line), "settings.toml lacks '{line}':\n{settings}");
+    }
+    let muscles = predgait_osim::read_storage(&out.join("muscles.sto")).unwrap();
+    assert!(muscles.labels.iter().all(|l| !l.contains("bifemsh")), "{:?}", muscles.labels);
+    // settings.toml repeats the run without the CSV.
+    let (code, err) = simulate(&[
+        "--config",
+        out.join("settings.toml").to_str().unwrap(),
+        "--max-iter",
+        "1",
+        "--quiet",
+        "--out",
+        dir.join("again").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("again/settings.toml")).unwrap().lines().skip(3).collect::<Vec<_>>(),
+        settings.lines().skip(3).collect::<Vec<_>>()
+    );
+
+    for (text, expect) in [
+        ("[simulation]\ncoordinate_stiffness = { mtp_angle = 25.0 }\n", "mtp_angle"),
+        ("[simulation]\nremove_muscles = [\"gem\"]\n", "gem"),
+        ("[simulation]\ncoordinate_bounds = \"missing.csv\"\n", "missing.csv"),
+        ("[coordinate_bounds.knee_angle_r]\nq = [1.0, -1.0]\n", "coordinate_bounds.knee_angle_r.q"),
+        ("[coordinate_bounds.knee_angle_r]\nqdd = [-1.0, 1.0]\n", "coordinate_bounds.knee_angle_r.qdd"),
+        ("[[distance]]\nbody_a = \"calcn_r\"\nbody_b = \"calcn_l\"\nmin = 0.09\nmax = 2.0\nreference_height = 1.8\n", "body_height"),
+    ] {
+        std::fs::write(&cfg, text).unwrap();
+        let (code, err) = simulate(&[
+            "--config",
+            cfg.to_str().unwrap(),
+            "--mesh",
+            "4",
+            "--max-iter",
+            "1",
+            "--quiet",
+            "--out",
+            dir.join("bad").to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{text}: {err}");
+        assert!(err.contains(expect), "{text}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -34,6 +34,37 @@ fn jacobian_matches_finite_differences_half_cycle_with_distance_constraint() {
     check_with(&p, SimulationSettings { half_cycle: true, distance_constraints: vec![distance], ..settings() });
 }
 
+/// With a joint spring and damper on some coordinates (the MTP
+/// spring–damper's form) and a muscle removed: their entries are in the
+/// sparsity pattern (a missing entry shows as a finite-difference mismatch).
+#[test]
+fn jacobian_matches_finite_differences_with_coordinate_springs_and_a_removed_muscle() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    check_with(
+        &p,
+        SimulationSettings {
+            coordinate_stiffness: vec![("ankle_angle".into(), 25.0), ("lumbar_extension".into(), 40.0)],
+            coordinate_damping: vec![("ankle_angle".into(), 2.0), ("pelvis_tilt".into(), 1.0)],
+            removed_muscles: vec!["bifemsh".into()],
+            ..settings()
+        },
+    );
+}
+
+#[test]
+fn unknown_names_in_per_coordinate_settings_are_errors() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    let model = predgait_model::load_model(&p).unwrap();
+    let e =
+        build(model.clone(), &SimulationSettings { coordinate_stiffness: vec![("mtp_angle".into(), 25.0)], ..settings() }).err().unwrap();
+    assert!(e.contains("coordinate_stiffness") && e.contains("mtp_angle"), "{e}");
+    let e = build(model.clone(), &SimulationSettings { removed_muscles: vec!["quad_fem".into()], ..settings() }).err().unwrap();
+    assert!(e.contains("remove_muscles") && e.contains("quad_fem"), "{e}");
+    let nlp = build(model, &SimulationSettings { removed_muscles: vec!["bifemsh".into()], ..settings() }).unwrap();
+    assert_eq!(nlp.layout.nm, 16);
+    assert!(nlp.dynamics.model.muscles.iter().all(|m| !m.name.starts_with("bifemsh")));
+}
+
 fn settings() -> SimulationSettings {
     SimulationSettings { mesh_intervals: 2, speed: 1.2, ..Default::default() }
 }

@@ -465,8 +465,11 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         print_outcome(&model_path, &summary, &out);
         return Ok(());
     }
-    // Each guess in its own folder; solves run `jobs` at a time.
+    // Each guess in its own folder, solved by its own `predgait simulate`
+    // process (IPOPT's MUMPS allows one solve at a time per process), `jobs`
+    // at a time; their output is forwarded line by line with a prefix.
     let dirs: Vec<PathBuf> = (0..guesses.len()).map(|i| out.join(format!("guess-{}", i + 1))).collect();
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find the predgait executable: {e}"))?;
     let next = std::sync::atomic::AtomicUsize::new(0);
     let results: Vec<std::sync::Mutex<Option<Result<serde_json::Value, String>>>> =
         (0..guesses.len()).map(|_| std::sync::Mutex::new(None)).collect();
@@ -477,10 +480,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
                 if i >= guesses.len() {
                     break;
                 }
-                let label = format!("[guess {}] ", i + 1);
-                let r = std::fs::create_dir_all(&dirs[i])
-                    .map_err(|e| format!("{}: {e}", dirs[i].display()))
-                    .and_then(|_| solve_guess(&model_path, &s, &ip, &guesses[i], &guess_data[i], &dirs[i], &label, quiet));
+                let r = solve_guess_in_child(&exe, &model_path, &s, &ip, &guesses[i], &dirs[i], i + 1, quiet, &args);
                 *results[i].lock().unwrap() = Some(r);
             });
         }
@@ -516,6 +516,66 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     println!("selected guess {} ({}) of {}", best + 1, guesses[best], guesses.len());
     print_outcome(&model_path, &summary, &out);
     Ok(())
+}
+
+/// Solve one guess with a child `predgait simulate` writing into `dir`
+/// (settings through a SIM.toml written there first; a personalization is
+/// passed on as such); returns its summary.json.
+#[allow(clippy::too_many_arguments)]
+fn solve_guess_in_child(
+    exe: &Path,
+    model_path: &Path,
+    s: &SimulationSettings,
+    ip: &IpoptSettings,
+    guess: &str,
+    dir: &Path,
+    k: usize,
+    quiet: bool,
+    args: &Args,
+) -> Result<serde_json::Value, String> {
+    use std::io::BufRead;
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let config = dir.join("settings.toml");
+    std::fs::write(&config, settings_toml(s, ip, model_path, guess)).map_err(|e| format!("{}: {e}", config.display()))?;
+    let mut cmd = std::process::Command::new(exe);
+    cmd.arg("simulate").arg("--model").arg(model_path).arg("--config").arg(&config).arg("--guess").arg(guess).arg("--out").arg(dir);
+    if let (Some(p), Some(v)) = (args.option("personalization"), args.option("variant")) {
+        cmd.args(["--personalization", p, "--variant", v]);
+    }
+    if quiet {
+        cmd.arg("--quiet");
+    }
+    let mut child = cmd
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
+    let label = format!("[guess {k}] ");
+    let (stdout, stderr) = (child.stdout.take().expect("piped"), child.stderr.take().expect("piped"));
+    let last_err = std::thread::scope(|scope| {
+        let l = &label;
+        scope.spawn(move || {
+            for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
+                println!("{l}{line}");
+            }
+        });
+        let err = scope.spawn(move || {
+            let mut last = String::new();
+            for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+                eprintln!("{l}{line}");
+                last = line;
+            }
+            last
+        });
+        err.join().unwrap_or_default()
+    });
+    let status = child.wait().map_err(|e| e.to_string())?;
+    if !status.success() {
+        return Err(if last_err.is_empty() { format!("solver process failed ({status})") } else { last_err });
+    }
+    let summary = dir.join("summary.json");
+    let text = std::fs::read_to_string(&summary).map_err(|e| format!("{}: {e}", summary.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", summary.display()))
 }
 
 /// The seed's rule: the converged solution with the lowest cost; if none

@@ -27,15 +27,20 @@ fn symbol(name: &std::ffi::CStr) -> Option<*mut c_void> {
 
 static OPENBLAS: OnceLock<bool> = OnceLock::new();
 
-/// Set OpenBLAS to one thread (once per process), if OpenBLAS is loaded;
-/// predgait evaluates its collocation points on the other cores anyway.
-/// Returns whether it was found.
+/// OpenBLAS threads for IPOPT's linear solver: `PREDGAIT_BLAS_THREADS`
+/// when set (a positive integer), else 1.
+pub fn blas_threads() -> usize {
+    std::env::var("PREDGAIT_BLAS_THREADS").ok().and_then(|v| v.trim().parse::<usize>().ok()).filter(|&n| n > 0).unwrap_or(1)
+}
+
+/// Set OpenBLAS's thread count (once per process, [`blas_threads`]), if
+/// OpenBLAS is loaded. Returns whether it was found.
 pub fn single_threaded_blas() -> bool {
     *OPENBLAS.get_or_init(|| match symbol(c"openblas_set_num_threads") {
         Some(f) => {
             // SAFETY: OpenBLAS's `void openblas_set_num_threads(int)`.
             let set: extern "C" fn(c_int) = unsafe { std::mem::transmute(f) };
-            set(1);
+            set(blas_threads() as c_int);
             true
         }
         None => false,

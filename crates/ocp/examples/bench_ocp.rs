@@ -6,13 +6,18 @@
 //! `cargo run --release -p predgait-ocp --example bench_ocp [-- ITERATIONS]`:
 //! the first ITERATIONS (default 30) iterations of each problem (per-iteration
 //! cost); `-- full [MAX_ITER]`: each problem solved to IPOPT's termination
-//! (default at most 1000 iterations), with its status.
+//! (default at most 1000 iterations), with its status; `-- 3d [MAX_ITER]`:
+//! the 3D models (Falisse_et_al_2022, DHondt_et_al_2024_3seg) with
+//! examples/predsim-3d.toml's settings, solved to termination, next to
+//! PredSim's log for Falisse_et_al_2022 (895 iterations, 5630 s).
 //! Needs ../shared (skips models that are absent).
 use predgait_ocp::setup::{build_with_guess, Guess, SimulationSettings};
 use std::path::Path;
 
 struct Case {
     label: &'static str,
+    /// PredSim's 3D settings (examples/predsim-3d.toml) instead of its 2D CP ones.
+    three_d: bool,
     model: &'static str,
     guess: Option<&'static str>,
     speed: f64,
@@ -22,15 +27,39 @@ struct Case {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let full = args.first().map(|a| a == "full").unwrap_or(false);
+    let three_d = args.first().map(|a| a == "3d").unwrap_or(false);
+    let full = args.first().map(|a| a == "full" || a == "3d").unwrap_or(false);
     let iters: i32 =
         if full { args.get(1).map(|v| v.parse().unwrap()).unwrap_or(1000) } else { args.first().map(|v| v.parse().unwrap()).unwrap_or(30) };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let bcn = "../shared/models/cp/BCN_CP1_PredSim.osim";
     let bcn_guess = Some("../shared/data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot");
     let gait1018 = "../shared/models/predsim/gait1018.osim";
+    let falisse = "../shared/models/predsim/Falisse_et_al_2022.osim";
+    let dhondt = "../shared/models/predsim/DHondt_et_al_2024_3seg.osim";
+    let three_d_cases = vec![
+        Case {
+            label: "Falisse_et_al_2022, half cycle, quasi-random guess",
+            three_d: true,
+            model: falisse,
+            guess: None,
+            speed: 1.33,
+            mesh: 50,
+            half_cycle: true,
+        },
+        Case {
+            label: "DHondt_et_al_2024_3seg, half cycle, quasi-random guess",
+            three_d: true,
+            model: dhondt,
+            guess: None,
+            speed: 1.33,
+            mesh: 50,
+            half_cycle: true,
+        },
+    ];
     let mut cases = vec![
         Case {
+            three_d: false,
             label: "BCN_CP1, full cycle, data-informed guess",
             model: bcn,
             guess: bcn_guess,
@@ -38,10 +67,19 @@ fn main() {
             mesh: 100,
             half_cycle: false,
         },
-        Case { label: "gait1018, full cycle, quasi-random guess", model: gait1018, guess: None, speed: 1.33, mesh: 100, half_cycle: false },
+        Case {
+            three_d: false,
+            label: "gait1018, full cycle, quasi-random guess",
+            model: gait1018,
+            guess: None,
+            speed: 1.33,
+            mesh: 100,
+            half_cycle: false,
+        },
     ];
     if full {
         cases.push(Case {
+            three_d: false,
             label: "BCN_CP1, full cycle, data-informed guess",
             model: bcn,
             guess: bcn_guess,
@@ -50,6 +88,7 @@ fn main() {
             half_cycle: false,
         });
         cases.push(Case {
+            three_d: false,
             label: "BCN_CP1, half cycle, quasi-random guess",
             model: bcn,
             guess: None,
@@ -58,6 +97,7 @@ fn main() {
             half_cycle: true,
         });
         cases.push(Case {
+            three_d: false,
             label: "gait1018, half cycle, quasi-random guess",
             model: gait1018,
             guess: None,
@@ -65,6 +105,9 @@ fn main() {
             mesh: 50,
             half_cycle: true,
         });
+    }
+    if three_d {
+        cases = three_d_cases;
     }
     let mut table = String::from(
         "| problem | intervals | variables | constraints | status | iterations | wall (s) | s/iteration | evaluation share |\n|---|---:|---:|---:|---|---:|---:|---:|---:|\n",
@@ -84,7 +127,7 @@ fn main() {
             None => Guess::QuasiRandom,
         };
         // PredSim's settings for the 2D models (examples/predsim-cp-2d.toml).
-        let s = SimulationSettings {
+        let mut s = SimulationSettings {
             mesh_intervals: c.mesh,
             half_cycle: c.half_cycle,
             speed: c.speed,
@@ -92,6 +135,27 @@ fn main() {
             specific_tension: 0.75e6,
             ..Default::default()
         };
+        if c.three_d {
+            // examples/predsim-3d.toml: MTP spring–damper, distance constraints.
+            s.tendon_stiffness_scale.clear();
+            s.coordinate_stiffness = vec![("mtp_angle".into(), 25.0)];
+            s.coordinate_damping = vec![("mtp_angle".into(), 2.0)];
+            let d = |a: &str, b: &str, min: f64| predgait_ocp::setup::DistanceSpec {
+                body_a: a.into(),
+                point_a: [0.0; 3],
+                body_b: b.into(),
+                point_b: [0.0; 3],
+                min,
+                max: 2.0,
+            };
+            s.distance_constraints = vec![
+                d("calcn_r", "calcn_l", 0.09),
+                d("hand_r", "femur_r", 0.18),
+                d("hand_l", "femur_l", 0.18),
+                d("tibia_r", "tibia_l", 0.11),
+                d("toes_r", "toes_l", 0.10),
+            ];
+        }
         let mut nlp = build_with_guess(m, &s, &g).unwrap();
         let opts = predgait_ipopt::SolverOptions { max_iter: iters, ..Default::default() };
         let start = nlp.guess.clone();
@@ -110,6 +174,11 @@ fn main() {
         );
         eprintln!("{}", table.lines().last().unwrap());
     }
-    table += "| PredSim, BCN_CP1, full cycle (logged) | 100 | 33,157 | 42,057 | Optimal Solution Found | 470 | 382.7 | 0.814 | 12 % |\n";
+    if three_d {
+        table += "| PredSim, Falisse_et_al_2022, half cycle (logged) | 50 | 74,504 | 97,854 | Optimal Solution Found | 895 | 5630.3 | 6.291 | 17 % |\n";
+    } else {
+        table +=
+            "| PredSim, BCN_CP1, full cycle (logged) | 100 | 33,157 | 42,057 | Optimal Solution Found | 470 | 382.7 | 0.814 | 12 % |\n";
+    }
     println!("{table}");
 }

@@ -255,10 +255,103 @@ impl PointDynamics {
         out
     }
 
+    /// Which parts of the point function depend on a set of inputs (one
+    /// color's columns): the skeleton (kinematics, contact, inverse
+    /// dynamics, passive and actuator torques, distances) on q, q̇, q̈ and
+    /// actuator states; muscle m on its own states and controls and the
+    /// coordinates it spans.
+    pub fn parts_depending_on(&self, columns: &[usize]) -> EvalMask {
+        let l = self.layout;
+        let mut seeded = vec![false; l.n_inputs()];
+        for &j in columns {
+            seeded[j] = true;
+        }
+        let skeleton = (0..l.nq).any(|i| seeded[l.q(i)] || seeded[l.qd(i)] || seeded[l.qdd(i)])
+            || (0..l.na).any(|k| seeded[l.aa(k)] || seeded[l.ea(k)]);
+        let muscles = (0..l.nm)
+            .map(|m| {
+                [l.a(m), l.ft(m), l.da(m), l.dft(m)].iter().any(|&j| seeded[j])
+                    || self.surrogates.muscles[m].coordinate_indices.iter().any(|&c| seeded[l.q(c)] || seeded[l.qd(c)])
+            })
+            .collect();
+        EvalMask { skeleton, muscles }
+    }
+
     /// Evaluate all outputs at inputs `x` (see [`PointLayout`]).
     pub fn eval<T: Scalar>(&self, x: &[T], out: &mut [T], ws: &mut Workspace<T>) {
+        self.eval_parts(x, out, ws, None)
+    }
+
+    /// Evaluate the parts of the point function in `mask` (all when None).
+    /// Outputs of skipped parts are left at zero: exact for derivatives in
+    /// directions those parts do not depend on (one color's pass), wrong
+    /// as values.
+    pub fn eval_parts<T: Scalar>(&self, x: &[T], out: &mut [T], ws: &mut Workspace<T>, mask: Option<&EvalMask>) {
         let l = &self.layout;
         let (nq, nm) = (l.nq, l.nm);
+        let q = &x[0..nq];
+        let qd = &x[nq..2 * nq];
+        let skeleton = mask.map(|m| m.skeleton).unwrap_or(true);
+        for v in out.iter_mut() {
+            *v = T::zero();
+        }
+        if skeleton {
+            self.eval_skeleton(x, out, ws);
+        } else {
+            ws.tau.iter_mut().for_each(|v| *v = T::zero());
+        }
+        let tau = &mut ws.tau;
+        // Muscles.
+        for m in 0..nm {
+            if let Some(mask) = mask {
+                if !mask.muscles[m] {
+                    continue;
+                }
+            }
+            let s = &self.surrogates.muscles[m];
+            let nc = s.coordinate_indices.len();
+            let mut qm = [T::zero(); 12];
+            let mut rm = [T::zero(); 12];
+            for (j, &c) in s.coordinate_indices.iter().enumerate() {
+                qm[j] = q[c];
+            }
+            let length = s.poly.length_and_moment_arms(&qm[..nc], &mut rm[..nc]);
+            let mut speed = T::zero();
+            for (j, &c) in s.coordinate_indices.iter().enumerate() {
+                speed -= rm[j] * qd[c];
+            }
+            let p = &self.muscles.params[m];
+            let (a, ft, da, dft) = (x[l.a(m)], x[l.ft(m)], x[l.da(m)], x[l.dft(m)]);
+            let o = mtu(p, a, ft, dft, length, speed);
+            for (j, &c) in s.coordinate_indices.iter().enumerate() {
+                tau[c] -= rm[j] * o.tendon_force;
+            }
+            out[l.out_hill(m)] = o.equilibrium_residual;
+            // Activation-rate bounds (De Groote 2016): with z = 0.5 + 1.5a,
+            // ȧ τ_act z − (1 − a) ≤ 0 and ȧ τ_deact / z + a ≥ 0.
+            let ad: &ActivationDynamics = &self.muscles.activation[m];
+            let z = a * 1.5 + 0.5;
+            out[l.out_act_hi(m)] = da * z * ad.activation_time_constant + a - 1.0;
+            out[l.out_act_lo(m)] = da * ad.deactivation_time_constant / z + a;
+            // Metabolic rate with activation standing in for excitation, as
+            // PredSim does in its cost (smooth; the excitation recovered from
+            // (a, ȧ) has a kink at ȧ = 0).
+            let e = a;
+            let r =
+                muscle_rates(&self.muscles.metabolics, &self.muscles.metabolic[m], &self.length_dependence, &o.metabolic_inputs(p, e, a));
+            out[l.out_edot(m)] = r.total;
+        }
+        for i in 0..nq {
+            out[l.out_dyn(i)] = tau[i] / self.dynamics_scale;
+        }
+    }
+
+    /// The skeleton's part: contact, distances, inverse dynamics minus
+    /// passive, damping and actuator torques, into `ws.tau` (muscles are
+    /// subtracted by the caller); limit torques and distances into `out`.
+    fn eval_skeleton<T: Scalar>(&self, x: &[T], out: &mut [T], ws: &mut Workspace<T>) {
+        let l = &self.layout;
+        let nq = l.nq;
         let q = &x[0..nq];
         let qd = &x[nq..2 * nq];
         let qdd = &x[l.qdd(0)..l.qdd(0) + nq];
@@ -310,44 +403,6 @@ impl PointDynamics {
             };
             tau[a.coordinate] -= t;
         }
-        // Muscles.
-        for m in 0..nm {
-            let s = &self.surrogates.muscles[m];
-            let nc = s.coordinate_indices.len();
-            let mut qm = [T::zero(); 12];
-            let mut rm = [T::zero(); 12];
-            for (j, &c) in s.coordinate_indices.iter().enumerate() {
-                qm[j] = q[c];
-            }
-            let length = s.poly.length_and_moment_arms(&qm[..nc], &mut rm[..nc]);
-            let mut speed = T::zero();
-            for (j, &c) in s.coordinate_indices.iter().enumerate() {
-                speed -= rm[j] * qd[c];
-            }
-            let p = &self.muscles.params[m];
-            let (a, ft, da, dft) = (x[l.a(m)], x[l.ft(m)], x[l.da(m)], x[l.dft(m)]);
-            let o = mtu(p, a, ft, dft, length, speed);
-            for (j, &c) in s.coordinate_indices.iter().enumerate() {
-                tau[c] -= rm[j] * o.tendon_force;
-            }
-            out[l.out_hill(m)] = o.equilibrium_residual;
-            // Activation-rate bounds (De Groote 2016): with z = 0.5 + 1.5a,
-            // ȧ τ_act z − (1 − a) ≤ 0 and ȧ τ_deact / z + a ≥ 0.
-            let ad: &ActivationDynamics = &self.muscles.activation[m];
-            let z = a * 1.5 + 0.5;
-            out[l.out_act_hi(m)] = da * z * ad.activation_time_constant + a - 1.0;
-            out[l.out_act_lo(m)] = da * ad.deactivation_time_constant / z + a;
-            // Metabolic rate with activation standing in for excitation, as
-            // PredSim does in its cost (smooth; the excitation recovered from
-            // (a, ȧ) has a kink at ȧ = 0).
-            let e = a;
-            let r =
-                muscle_rates(&self.muscles.metabolics, &self.muscles.metabolic[m], &self.length_dependence, &o.metabolic_inputs(p, e, a));
-            out[l.out_edot(m)] = r.total;
-        }
-        for i in 0..nq {
-            out[l.out_dyn(i)] = tau[i] / self.dynamics_scale;
-        }
     }
 }
 
@@ -356,6 +411,14 @@ impl PointDynamics {
 /// 50): smooth, as gradient-based optimization needs.
 pub fn smooth_fiber_length_dependence() -> Function {
     Function::SmoothPiecewiseLinear { x: vec![0.0, 0.5, 1.0, 1.5, 10.0], y: vec![0.5, 0.5, 1.0, 0.0, 0.0], smoothing: 50.0 }
+}
+
+/// The parts of the point function one derivative pass evaluates (see
+/// [`PointDynamics::parts_depending_on`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalMask {
+    pub skeleton: bool,
+    pub muscles: Vec<bool>,
 }
 
 /// Reusable buffers of one evaluation (one per thread).

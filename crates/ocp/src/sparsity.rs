@@ -83,24 +83,24 @@ impl PointSparsity {
         PointSparsity { n_in, n_out, nonzeros, color, n_colors, by_color }
     }
 
-    /// Values of the nonzeros at `x` (in `nonzeros` order) and the outputs.
-    pub fn jacobian(&self, x: &[f64], vals: &mut [f64], out_values: &mut [f64], mut f: impl FnMut(&[Dual64], &mut [Dual64])) {
+    /// The input columns of color `c`.
+    pub fn columns_of_color(&self, c: usize) -> Vec<usize> {
+        (0..self.n_in).filter(|&j| self.color[j] == c).collect()
+    }
+
+    /// Values of the nonzeros at `x` (in `nonzeros` order): one dual pass
+    /// per color, `f(color, inputs, outputs)` (a pass need only evaluate
+    /// the outputs that depend on the color's columns).
+    pub fn jacobian(&self, x: &[f64], vals: &mut [f64], mut f: impl FnMut(usize, &[Dual64], &mut [Dual64])) {
         let mut xd = vec![Dual64::from(0.0); self.n_in];
         let mut out = vec![Dual64::from(0.0); self.n_out];
-        for c in 0..self.n_colors.max(1) {
+        for c in 0..self.n_colors {
             for i in 0..self.n_in {
-                xd[i] = Dual64::new(x[i], if self.n_colors > 0 && self.color[i] == c { 1.0 } else { 0.0 });
+                xd[i] = Dual64::new(x[i], if self.color[i] == c { 1.0 } else { 0.0 });
             }
-            f(&xd, &mut out);
-            if c == 0 {
-                for r in 0..self.n_out {
-                    out_values[r] = out[r].re;
-                }
-            }
-            if self.n_colors > 0 {
-                for &(r, _, k) in &self.by_color[c] {
-                    vals[k] = out[r].eps;
-                }
+            f(c, &xd, &mut out);
+            for &(r, _, k) in &self.by_color[c] {
+                vals[k] = out[r].eps;
             }
         }
     }
@@ -123,12 +123,10 @@ mod tests {
         assert_eq!(sp.n_colors, 2);
         let x: Vec<f64> = (0..n).map(|i| 0.5 + i as f64).collect();
         let mut vals = vec![0.0; sp.nonzeros.len()];
-        let mut out = vec![0.0; n - 1];
-        sp.jacobian(&x, &mut vals, &mut out, f);
+        sp.jacobian(&x, &mut vals, |_, xd, od| f(xd, od));
         for (k, &(r, j)) in sp.nonzeros.iter().enumerate() {
             let want = if j == r { 2.0 * x[r] } else { 1.0 };
             assert_eq!(vals[k], want, "({r},{j})");
         }
-        assert_eq!(out[0], x[0] * x[0] + x[1]);
     }
 }

@@ -148,8 +148,13 @@ pub struct GaitNlp {
     jac_cols: Vec<usize>,
     /// Per collocation point: global index of each point-Jacobian nonzero
     /// (constraint rows only), and its position in the point nonzeros.
+    /// The point where `point_out` (values) and, if `jac_valid`,
+    /// `point_jac` were evaluated.
     cache_x: Vec<f64>,
     cache_valid: bool,
+    jac_valid: bool,
+    /// Per color of the point Jacobian, the parts its pass evaluates.
+    masks: Vec<crate::point::EvalMask>,
     point_out: Vec<Vec<f64>>,
     point_jac: Vec<Vec<f64>>,
     /// Seconds spent evaluating (point functions and assembly).
@@ -193,11 +198,14 @@ impl GaitNlp {
             jac_cols: Vec::new(),
             cache_x: Vec::new(),
             cache_valid: false,
+            jac_valid: false,
+            masks: Vec::new(),
             point_out: vec![vec![0.0; layout.n_outputs()]; n_colloc],
             point_jac: Vec::new(),
             eval_seconds: 0.0,
             pelvis_height: None,
         };
+        nlp.masks = (0..nlp.sparsity.n_colors).map(|c| nlp.dynamics.parts_depending_on(&nlp.sparsity.columns_of_color(c))).collect();
         let nnz = nlp.sparsity.nonzeros.len();
         nlp.point_jac = vec![vec![0.0; nnz]; n_colloc];
         nlp.scale = nlp.variable_scales();
@@ -546,7 +554,8 @@ impl GaitNlp {
         }
     }
 
-    /// Evaluate point functions and Jacobians at unscaled x (cached).
+    /// Evaluate the point functions at unscaled x (cached; a trial point of
+    /// IPOPT's line search needs values only).
     fn update(&mut self, x: &[f64]) {
         if self.cache_valid && self.cache_x == x {
             return;
@@ -555,22 +564,46 @@ impl GaitNlp {
         // Collocation points are independent: evaluate them in parallel,
         // each thread with its own workspace (deterministic: every point's
         // result depends only on its inputs).
-        let inputs: Vec<Vec<f64>> = (0..self.n_collocation())
+        let inputs = self.all_point_inputs(x);
+        let dynamics = &self.dynamics;
+        self.point_out
+            .par_iter_mut()
+            .zip(inputs.par_iter())
+            .for_each_init(|| Workspace::<f64>::new(&dynamics.model), |ws, (out, inp)| dynamics.eval(inp, out, ws));
+        self.cache_x = x.to_vec();
+        self.cache_valid = true;
+        self.jac_valid = false;
+        self.eval_seconds += t0.elapsed().as_secs_f64();
+    }
+
+    /// Values and point Jacobians at unscaled x (cached): one dual pass per
+    /// color, each evaluating only the parts that depend on its columns.
+    fn update_jacobian(&mut self, x: &[f64]) {
+        self.update(x);
+        if self.jac_valid {
+            return;
+        }
+        let t0 = std::time::Instant::now();
+        let inputs = self.all_point_inputs(x);
+        let dynamics = &self.dynamics;
+        let sparsity = &self.sparsity;
+        let masks = &self.masks;
+        self.point_jac.par_iter_mut().zip(inputs.par_iter()).for_each_init(
+            || Workspace::<Dual64>::new(&dynamics.model),
+            |ws, (jac, inp)| sparsity.jacobian(inp, jac, |c, xd, od| dynamics.eval_parts(xd, od, ws, Some(&masks[c]))),
+        );
+        self.jac_valid = true;
+        self.eval_seconds += t0.elapsed().as_secs_f64();
+    }
+
+    fn all_point_inputs(&self, x: &[f64]) -> Vec<Vec<f64>> {
+        (0..self.n_collocation())
             .map(|c| {
                 let mut inp = Vec::new();
                 self.point_inputs(x, c, &mut inp);
                 inp
             })
-            .collect();
-        let dynamics = &self.dynamics;
-        let sparsity = &self.sparsity;
-        self.point_out.par_iter_mut().zip(self.point_jac.par_iter_mut()).zip(inputs.par_iter()).for_each_init(
-            || Workspace::<Dual64>::new(&dynamics.model),
-            |ws, ((out, jac), inp)| sparsity.jacobian(inp, jac, out, |xd, od| dynamics.eval(xd, od, ws)),
-        );
-        self.cache_x = x.to_vec();
-        self.cache_valid = true;
-        self.eval_seconds += t0.elapsed().as_secs_f64();
+            .collect()
     }
 
     /// Scale of coordinate i's acceleration in the cost: its bound.
@@ -639,7 +672,7 @@ impl GaitNlp {
     }
 
     pub fn gradient(&mut self, x: &[f64], g: &mut [f64]) {
-        self.update(x);
+        self.update_jacobian(x);
         for v in g.iter_mut() {
             *v = 0.0;
         }
@@ -697,7 +730,7 @@ impl GaitNlp {
     }
 
     pub fn jacobian_values(&mut self, x: &[f64], vals: &mut [f64]) {
-        self.update(x);
+        self.update_jacobian(x);
         let l = self.layout;
         let (ns, nc) = (l.n_states(), l.n_constraints());
         let n = self.settings.mesh_intervals as f64;

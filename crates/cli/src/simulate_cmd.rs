@@ -40,6 +40,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
     let mut bound_overrides = Vec::new();
     let mut distances = Vec::new();
     let mut body_height = None;
+    let mut tension_overrides: Vec<(String, f64)> = Vec::new();
     for (section, table) in &doc {
         if section == "distance" {
             distances = read_distances(table, &file)?;
@@ -47,6 +48,14 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
         }
         if section == "coordinate_bounds" {
             bound_overrides = read_coordinate_bounds(table, &file)?;
+            continue;
+        }
+        if section == "specific_tensions" {
+            // Muscle name = σ in MPa (PredSim's unit).
+            tension_overrides = name_values(table, "specific_tensions", &file)?;
+            if let Some((m, v)) = tension_overrides.iter().find(|(_, v)| *v <= 0.0) {
+                return Err(format!("{file}: specific_tensions.{m}: expected a positive specific tension (MPa), found {v}"));
+            }
             continue;
         }
         let t = table.as_table().ok_or_else(|| format!("{file}: [{section}] must be a table"))?;
@@ -117,6 +126,18 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 }
                 ("simulation", "guess_final_time") => s.guess_final_time = Some(num(v, &k, &file)?),
                 ("simulation", "specific_tension") => s.specific_tension = num(v, &k, &file)?,
+                ("simulation", "specific_tensions") => {
+                    let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\", \"none\" or a CSV file"))?;
+                    s.specific_tensions = match name {
+                        "predsim" => predgait_ocp::specific_tension::predsim_specific_tensions(),
+                        "none" => Vec::new(),
+                        _ => {
+                            let csv = path.parent().unwrap_or(Path::new(".")).join(name);
+                            let text = std::fs::read_to_string(&csv).map_err(|e| format!("{file}: {k}: {}: {e}", csv.display()))?;
+                            predgait_ocp::specific_tension::read_specific_tensions_csv(&text, &csv.display().to_string())?
+                        }
+                    }
+                }
                 ("simulation", "tendon_stiffness_scale") => {
                     let t = v.as_table().ok_or_else(|| format!("{file}: {k}: expected a table of muscle-name prefix = factor"))?;
                     s.tendon_stiffness_scale = t.iter().map(|(m, f)| Ok((m.clone(), num(f, &k, &file)?))).collect::<Result<_, String>>()?;
@@ -147,6 +168,13 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
         }
     }
     predgait_ocp::bounds::merge(&mut s.coordinate_bounds, &bound_overrides);
+    for (m, v) in tension_overrides {
+        let pa = v * 1e6;
+        match s.specific_tensions.iter_mut().find(|r| r.0 == m) {
+            Some(r) => r.1 = pa,
+            None => s.specific_tensions.push((m, pa)),
+        }
+    }
     // Distances given for a reference height scale with the body height.
     s.distance_constraints = Vec::new();
     for (i, (mut d, reference)) in distances.into_iter().enumerate() {
@@ -343,8 +371,9 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if !s.removed_muscles.is_empty() {
         out += &format!("remove_muscles = [{}]\n", s.removed_muscles.iter().map(|m| format!("\"{m}\"")).collect::<Vec<_>>().join(", "));
     }
-    // The resolved table, so that a re-run needs no other file.
+    // The resolved tables, so that a re-run needs no other file.
     out += "coordinate_bounds = \"model\"\n";
+    out += "specific_tensions = \"none\"\n";
     if !s.tendon_stiffness_scale.is_empty() {
         out += "tendon_stiffness_scale = { ";
         out += &s.tendon_stiffness_scale.iter().map(|(m, f)| format!("{m} = {f}")).collect::<Vec<_>>().join(", ");
@@ -374,6 +403,14 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         for r in rows {
             let items: Vec<String> = [b(r.q, "q"), b(r.qdot, "qdot"), b(r.qddot, "qddot")].into_iter().flatten().collect();
             out += &format!("{} = {{ {} }}\n", r.coordinate, items.join(", "));
+        }
+    }
+    if !s.specific_tensions.is_empty() {
+        out += "\n[specific_tensions]  # MPa\n";
+        let mut rows: Vec<_> = s.specific_tensions.iter().collect();
+        rows.sort_by(|a, b| a.0.cmp(&b.0));
+        for (m, v) in rows {
+            out += &format!("{m} = {}\n", v / 1e6);
         }
     }
     for d in &s.distance_constraints {
@@ -633,7 +670,9 @@ fn solve_guess(
     let start = nlp.guess.clone();
     let r = predgait_ocp::solve::solve(&mut nlp, start, &opts, |it| {
         if !quiet && (it.iter % 10 == 0) {
-            eprintln!("{label}{:5} {:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed);
+            // IPOPT reports the iteration that enters restoration twice; `r` marks it as IPOPT does.
+            let r = if it.restoration { "r" } else { " " };
+            eprintln!("{label}{:5}{r}{:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed);
         }
         true
     })?;

@@ -191,6 +191,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         &cfg,
         "[simulation]\ncoordinate_bounds = \"bounds.csv\"\ncoordinate_stiffness = { ankle_angle = 25.0 }\n\
          coordinate_damping = { ankle_angle = 2.0 }\nremove_muscles = [\"bifemsh\"]\nbody_height = 1.5\n\
+         specific_tensions = \"predsim\"\n[specific_tensions]\nsoleus_r = 0.8\n\
          [coordinate_bounds.hip_flexion_r]\nqdot = [-15.0, 15.0]\n\
          [[distance]]\nbody_a = \"calcn_r\"\nbody_b = \"calcn_l\"\nmin = 0.09\nmax = 2.0\nreference_height = 1.8\n",
     )
@@ -208,6 +209,8 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         "knee_angle = { q = [-2, 0.1], qdot = [-20, 20], qddot = [-300, 300] }",
         "hip_flexion_r = { qdot = [-15, 15] }",
         "min = 0.075",
+        "soleus_r = 0.8",
+        "vasti_l = 0.5159",
     ] {
         assert!(settings.contains(line), "settings.toml lacks '{line}':\n{settings}");
     }
@@ -235,6 +238,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         ("[simulation]\ncoordinate_bounds = \"missing.csv\"\n", "missing.csv"),
         ("[coordinate_bounds.knee_angle_r]\nq = [1.0, -1.0]\n", "coordinate_bounds.knee_angle_r.q"),
         ("[coordinate_bounds.knee_angle_r]\nqdd = [-1.0, 1.0]\n", "coordinate_bounds.knee_angle_r.qdd"),
+        ("[specific_tensions]\nsoleus_r = -0.8\n", "specific_tensions.soleus_r"),
         ("[[distance]]\nbody_a = \"calcn_r\"\nbody_b = \"calcn_l\"\nmin = 0.09\nmax = 2.0\nreference_height = 1.8\n", "body_height"),
     ] {
         std::fs::write(&cfg, text).unwrap();

@@ -10,4 +10,5 @@ pub mod results;
 pub mod setup;
 pub mod solve;
 pub mod sparsity;
+pub mod specific_tension;
 pub mod transcription;

@@ -142,6 +142,10 @@ pub struct SimulationSettings {
     /// Specific tension (Pa) for the metabolic model's muscle masses
     /// (OpenSim default 0.25 MPa; PredSim's per-muscle table: 0.6–1.0 MPa).
     pub specific_tension: f64,
+    /// Per-muscle specific tensions (Pa) by exact muscle name, replacing
+    /// `specific_tension` for those muscles (PredSim's table:
+    /// [`crate::specific_tension::predsim_specific_tensions`]); none by default.
+    pub specific_tensions: Vec<(String, f64)>,
     /// Initial guess of the gait-cycle duration (s).
     /// Duration of the problem's cycle (s) in the quasi-random guess; None:
     /// PredSim's rule by speed ([`quasi_random_final_time`]).
@@ -178,6 +182,7 @@ impl Default for SimulationSettings {
             metabolic_smoothing: 10.0,
             metabolic_model: MetabolicModel::PredSim,
             specific_tension: 0.25e6,
+            specific_tensions: Vec::new(),
             guess_final_time: None,
             surrogate_tolerance: 1e-3,
         }
@@ -345,8 +350,9 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
             crate::point::smooth_fiber_length_dependence()
         }
     };
-    for p in muscles.metabolic.iter_mut() {
-        p.specific_tension = s.specific_tension;
+    for (k, p) in muscles.metabolic.iter_mut().enumerate() {
+        let name = &model.muscles[k].name;
+        p.specific_tension = s.specific_tensions.iter().find(|(m, _)| m == name).map(|r| r.1).unwrap_or(s.specific_tension);
     }
     let mut forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
     forces.smooth_friction = Some(1e-4);

@@ -274,14 +274,18 @@ def run(osim, name, build, log):
     with fd_redirect(log):
         study, solver, n_pairs = build()
         t1 = time.perf_counter()
+        c1 = time.process_time()
         solution = study.solve()
         t2 = time.perf_counter()
+        c2 = time.process_time()
     ok = bool(solution.success())
     if solution.isSealed():
         solution.unseal()     # failed solutions are sealed; unseal to read/reuse
     res = {
         "problem": name,
         "wall_s": round(t2 - t1, 3),
+        # CPU seconds of the solve: comparable across machine load (one thread).
+        "cpu_s": round(c2 - c1, 3),
         "solver_duration_s": round(float(solution.getSolverDuration()), 3),
         "setup_s": round(t1 - t0, 3),
         "ipopt_iterations": int(solution.getNumIterations()),
@@ -352,10 +356,10 @@ def main():
         json.dump(doc, f, indent=2)
         f.write("\n")
 
-    print("| problem | mesh | wall [s] | IPOPT iter | success | status | objective |")
-    print("|---|---:|---:|---:|---|---|---:|")
+    print("| problem | mesh | wall [s] | CPU [s] | IPOPT iter | success | status | objective |")
+    print("|---|---:|---:|---:|---:|---|---|---:|")
     for r in results:
-        print(f"| moco {r['problem']} | {r['mesh_intervals']} | {r['wall_s']:.2f} | "
+        print(f"| moco {r['problem']} | {r['mesh_intervals']} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | "
               f"{r['ipopt_iterations']} | {'yes' if r['success'] else 'no'} | "
               f"{r['status']} | {r['objective']:.6g} |")
     print(f"wrote {out} (solver log: {log})")

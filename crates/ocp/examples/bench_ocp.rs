@@ -25,8 +25,52 @@ struct Case {
     half_cycle: bool,
 }
 
+/// `-- jacobian`: time of one constraint-Jacobian evaluation (all
+/// collocation points, in parallel) with each color's pass evaluating only
+/// the parts it reaches, against every part in every pass (same run,
+/// alternating, median of 7).
+fn jacobian_table(root: &Path) {
+    let mut table = String::from("| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio |\n|---|---:|---:|---:|---:|---:|\n");
+    let cases = [
+        ("BCN_CP1, full cycle, 100 intervals", "../shared/models/cp/BCN_CP1_PredSim.osim", 100, false),
+        ("Falisse_et_al_2022, half cycle, 50 intervals", "../shared/models/predsim/Falisse_et_al_2022.osim", 50, true),
+    ];
+    for (label, model, mesh, half) in cases {
+        let mp = root.join(model);
+        if !mp.exists() {
+            eprintln!("skip {label}: {} absent", mp.display());
+            continue;
+        }
+        let m = predgait_model::load_model(&mp).unwrap();
+        let s = SimulationSettings { mesh_intervals: mesh, half_cycle: half, speed: 1.2, ..Default::default() };
+        let mut nlp = build_with_guess(m, &s, &Guess::QuasiRandom).unwrap();
+        let x = nlp.guess.clone();
+        let mut vals = vec![0.0; nlp.jacobian_structure().len()];
+        let mut times = [Vec::new(), Vec::new()];
+        for rep in 0..14 {
+            let masked = rep % 2 == 1;
+            nlp.use_part_masks(masked);
+            let t = std::time::Instant::now();
+            nlp.jacobian_values(&x, &mut vals);
+            times[masked as usize].push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let (full, masked) = (median(&mut times[0]), median(&mut times[1]));
+        table += &format!("| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} |\n", nlp.n_variables(), nlp.sparsity.n_colors, full / masked);
+        eprintln!("{}", table.lines().last().unwrap());
+    }
+    println!("{table}");
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(|a| a == "jacobian").unwrap_or(false) {
+        jacobian_table(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."));
+        return;
+    }
     let three_d = args.first().map(|a| a == "3d").unwrap_or(false);
     let full = args.first().map(|a| a == "full" || a == "3d").unwrap_or(false);
     let iters: i32 =

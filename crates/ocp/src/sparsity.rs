@@ -25,7 +25,7 @@ impl PointSparsity {
     /// then color.
     /// `known` adds entries that are structurally nonzero even where every
     /// sample happens to give a zero derivative (e.g. contact forces of a
-    /// foot off the ground, saturated tanh switches).
+    /// foot off the ground, saturated tanh switches) or a non-finite value.
     pub fn detect(
         n_in: usize,
         n_out: usize,
@@ -46,6 +46,14 @@ impl PointSparsity {
                 }
                 f(&x, &mut out);
                 for r in 0..n_out {
+                    // An output that is not finite at a sample (e.g. a muscle
+                    // outside its valid length range) says nothing about
+                    // its pattern there: its NaN derivative would mark every
+                    // column (and force one color per column). Such rows rely
+                    // on the other samples and on `known`.
+                    if !out[r].re.is_finite() {
+                        continue;
+                    }
                     if out[r].eps != 0.0 || !out[r].eps.is_finite() {
                         nz[j][r] = true;
                     }

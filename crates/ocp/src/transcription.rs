@@ -205,7 +205,7 @@ impl GaitNlp {
             eval_seconds: 0.0,
             pelvis_height: None,
         };
-        nlp.masks = (0..nlp.sparsity.n_colors).map(|c| nlp.dynamics.parts_depending_on(&nlp.sparsity.columns_of_color(c))).collect();
+        nlp.use_part_masks(true);
         let nnz = nlp.sparsity.nonzeros.len();
         nlp.point_jac = vec![vec![0.0; nnz]; n_colloc];
         nlp.scale = nlp.variable_scales();
@@ -594,6 +594,19 @@ impl GaitNlp {
         );
         self.jac_valid = true;
         self.eval_seconds += t0.elapsed().as_secs_f64();
+    }
+
+    /// Evaluate only the parts of the point function each color reaches
+    /// (true, the default) or every part in every pass (false: the
+    /// baseline for benchmarks; same values).
+    pub fn use_part_masks(&mut self, on: bool) {
+        let n = self.sparsity.n_colors;
+        self.masks = if on {
+            (0..n).map(|c| self.dynamics.parts_depending_on(&self.sparsity.columns_of_color(c))).collect()
+        } else {
+            (0..n).map(|_| crate::point::EvalMask { skeleton: true, muscles: vec![true; self.layout.nm] }).collect()
+        };
+        self.jac_valid = false;
     }
 
     fn all_point_inputs(&self, x: &[f64]) -> Vec<Vec<f64>> {

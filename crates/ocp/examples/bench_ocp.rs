@@ -30,7 +30,9 @@ struct Case {
 /// the parts it reaches, against every part in every pass (same run,
 /// alternating, median of 7).
 fn jacobian_table(root: &Path) {
-    let mut table = String::from("| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio |\n|---|---:|---:|---:|---:|---:|\n");
+    let mut table = String::from(
+        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio |\n|---|---:|---:|---:|---:|---:|\n",
+    );
     let cases = [
         ("BCN_CP1, full cycle, 100 intervals", "../shared/models/cp/BCN_CP1_PredSim.osim", 100, false),
         ("Falisse_et_al_2022, half cycle, 50 intervals", "../shared/models/predsim/Falisse_et_al_2022.osim", 50, true),
@@ -59,7 +61,8 @@ fn jacobian_table(root: &Path) {
             v[v.len() / 2]
         };
         let (full, masked) = (median(&mut times[0]), median(&mut times[1]));
-        table += &format!("| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} |\n", nlp.n_variables(), nlp.sparsity.n_colors, full / masked);
+        table +=
+            &format!("| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} |\n", nlp.n_variables(), nlp.sparsity.n_colors, full / masked);
         eprintln!("{}", table.lines().last().unwrap());
     }
     println!("{table}");

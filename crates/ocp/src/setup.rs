@@ -143,8 +143,8 @@ pub struct SimulationSettings {
     /// (OpenSim default 0.25 MPa; PredSim's per-muscle table: 0.6–1.0 MPa).
     pub specific_tension: f64,
     /// Per-muscle specific tensions (Pa) by exact muscle name, replacing
-    /// `specific_tension` for those muscles (PredSim's table:
-    /// [`crate::specific_tension::predsim_specific_tensions`]); none by default.
+    /// `specific_tension` for those muscles (default PredSim's table,
+    /// [`crate::specific_tension::predsim_specific_tensions`]).
     pub specific_tensions: Vec<(String, f64)>,
     /// Initial guess of the gait-cycle duration (s).
     /// Duration of the problem's cycle (s) in the quasi-random guess; None:
@@ -182,7 +182,7 @@ impl Default for SimulationSettings {
             metabolic_smoothing: 10.0,
             metabolic_model: MetabolicModel::PredSim,
             specific_tension: 0.25e6,
-            specific_tensions: Vec::new(),
+            specific_tensions: crate::specific_tension::predsim_specific_tensions(),
             guess_final_time: None,
             surrogate_tolerance: 1e-3,
         }

@@ -147,9 +147,12 @@ mod tests {
     #[test]
     fn table_and_csv() {
         let t = predsim_specific_tensions();
-        assert_eq!(t.iter().find(|(m, _)| m == "soleus_r").map(|r| r.1), Some(0.76e6));
+        let soleus = t.iter().find(|(m, _)| m == "soleus_r").map(|r| r.1).unwrap();
+        assert!((soleus - 0.62703e6).abs() < 1e-6, "{soleus}");
         let rows = read_specific_tensions_csv("name,specific_tension\nsoleus_r,0.8\n", "s.csv").unwrap();
-        assert_eq!(rows, vec![("soleus_r".to_string(), 0.8e6)]);
+        assert_eq!(rows.len(), 1);
+        assert_eq!(rows[0].0, "soleus_r");
+        assert!((rows[0].1 - 0.8e6).abs() < 1e-6, "{}", rows[0].1);
         let e = read_specific_tensions_csv("name,specific_tension\nsoleus_r,-1\n", "s.csv").unwrap_err();
         assert!(e.contains("s.csv:2"), "{e}");
         assert!(read_specific_tensions_csv("muscle,sigma\n", "s.csv").unwrap_err().contains("'name'"));

@@ -12,6 +12,8 @@ use std::time::Instant;
 /// IPOPT settings of a run.
 struct IpoptSettings {
     tol: f64,
+    /// IPOPT's constr_viol_tol (its default 1e-4; PredSim sets 1e-6).
+    constr_viol_tol: Option<f64>,
     max_iter: i32,
     mu_strategy: String,
 }
@@ -159,6 +161,13 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("weights", "actuator_excitation") => s.weights.actuator_excitation = num(v, &k, &file)?,
                 ("weights", "slack") => s.weights.slack = num(v, &k, &file)?,
                 ("ipopt", "tol") => ip.tol = num(v, &k, &file)?,
+                ("ipopt", "constr_viol_tol") => {
+                    let t = num(v, &k, &file)?;
+                    if t <= 0.0 {
+                        return Err(format!("{file}: {k}: expected a positive tolerance, found {v}"));
+                    }
+                    ip.constr_viol_tol = Some(t)
+                }
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
                 ("ipopt", "mu_strategy") => {
                     ip.mu_strategy = v.as_str().ok_or_else(|| format!("{file}: {k}: expected a string"))?.to_string()
@@ -429,6 +438,9 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         "\n[weights]\nmetabolic = {}\nmetabolic_exponent = {}\nmetabolic_per_muscle = {}\nactivation = {}\njoint_acceleration = {}\npassive_torque = {}\nactuator_excitation = {}\nslack = {}\n\n[ipopt]\ntol = {}\nmax_iter = {}\nmu_strategy = \"{}\"\n",
         w.metabolic, w.metabolic_exponent, w.metabolic_per_muscle, w.activation, w.joint_acceleration, w.passive_torque, w.actuator_excitation, w.slack, ip.tol, ip.max_iter, ip.mu_strategy
     );
+    if let Some(t) = ip.constr_viol_tol {
+        out += &format!("constr_viol_tol = {t}\n");
+    }
     out
 }
 
@@ -444,7 +456,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     };
     let out = PathBuf::from(args.option("out").ok_or("missing --out DIR")?);
     let mut s = SimulationSettings::default();
-    let mut ip = IpoptSettings { tol: 1e-4, max_iter: 3000, mu_strategy: "adaptive".into() };
+    let mut ip = IpoptSettings { tol: 1e-4, constr_viol_tol: None, max_iter: 3000, mu_strategy: "adaptive".into() };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
     }
@@ -665,8 +677,11 @@ fn solve_guess(
         );
         eprintln!("{label} iter      objective     inf_pr     inf_du   time");
     }
-    let opts =
+    let mut opts =
         predgait_ipopt::SolverOptions { tol: ip.tol, max_iter: ip.max_iter, mu_strategy: ip.mu_strategy.clone(), ..Default::default() };
+    if let Some(t) = ip.constr_viol_tol {
+        opts.extra.push(("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(t)));
+    }
     let start = nlp.guess.clone();
     let r = predgait_ocp::solve::solve(&mut nlp, start, &opts, |it| {
         if !quiet && (it.iter % 10 == 0) {

@@ -35,7 +35,19 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
     let model = predgait_model::load_model(&model).unwrap();
     let guess = Guess::Motion(predgait_osim::read_storage(&motion).unwrap(), motion.display().to_string());
     let mut nlp = build_with_guess(model, &s, &guess).unwrap();
-    let opts = predgait_ipopt::SolverOptions { max_iter: 1500, ..Default::default() };
+    // PredSim's constraint-violation tolerance (S.solver.constr_viol_tol_ipopt
+    // = 6), so that IPOPT guarantees the 1e-6 checked below at the point it
+    // tested; honor_original_bounds = no returns that point (IPOPT would
+    // otherwise project it onto the unrelaxed variable bounds, moving the
+    // constraint values by up to ~1e-6).
+    let opts = predgait_ipopt::SolverOptions {
+        max_iter: 1500,
+        extra: vec![
+            ("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(1e-6)),
+            ("honor_original_bounds".into(), predgait_ipopt::OptionValue::Str("no".into())),
+        ],
+        ..Default::default()
+    };
     let start = nlp.guess.clone();
     let r_start = start.clone();
     let r = solve(&mut nlp, start, &opts, |_| true).unwrap();
@@ -55,8 +67,10 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
     nlp.constraints(x, &mut g);
     let (glo, ghi) = nlp.constraint_bounds();
     let scales = nlp.constraint_scales();
-    let worst = (0..g.len()).map(|i| (glo[i] - g[i]).max(g[i] - ghi[i]).max(0.0) / scales[i]).fold(0.0, f64::max);
-    assert!(worst < 1e-6, "constraint violation {worst:.3e}");
+    let violation = |i: usize| (glo[i] - g[i]).max(g[i] - ghi[i]).max(0.0) / scales[i];
+    let w = (0..g.len()).max_by(|&a, &b| violation(a).total_cmp(&violation(b))).unwrap();
+    let worst = violation(w);
+    assert!(worst < 1e-6, "constraint violation {worst:.3e} at row {w}: {}", nlp.describe_row(w));
     let l = nlp.layout;
     let last = nlp.n_state_points() - 1;
     let fx = nlp.settings.forward_coordinate;

@@ -16,6 +16,7 @@ use predgait_model::metabolics::muscle_rates;
 use predgait_model::muscle::mtu;
 use predgait_model::muscle_set::MuscleSet;
 use predgait_model::muscle_surrogate::SurrogateSet;
+use predgait_model::passive::SpringGeneralizedForce;
 use predgait_model::Model;
 
 /// Index layout of a point's inputs (states then controls) and outputs.
@@ -381,11 +382,9 @@ impl PointDynamics {
         }
         for i in 0..nq {
             let mut applied = ws.passive[i];
-            if self.damping[i] != 0.0 {
-                applied -= qd[i] * self.damping[i];
-            }
-            if self.stiffness[i] != 0.0 {
-                applied -= q[i] * self.stiffness[i];
+            if self.damping[i] != 0.0 || self.stiffness[i] != 0.0 {
+                // τ = −k q − d q̇, OpenSim's SpringGeneralizedForce about 0.
+                applied += SpringGeneralizedForce::spring_damper(self.stiffness[i], self.damping[i]).generalized_force(q[i], qd[i]);
             }
             tau[i] -= applied;
             out[l.out_tp(i)] = ws.passive[i];

@@ -108,11 +108,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\", \"model\" or a CSV file"))?;
                     s.coordinate_bounds = match CoordinateBoundsSource::parse(name) {
                         Some(src) => src.rows(),
-                        None => {
-                            let csv = path.parent().unwrap_or(Path::new(".")).join(name);
-                            let text = std::fs::read_to_string(&csv).map_err(|e| format!("{file}: {k}: {}: {e}", csv.display()))?;
-                            predgait_ocp::bounds::read_csv(&text, &csv.display().to_string())?
-                        }
+                        None => read_table_file(path, name, &k, predgait_ocp::bounds::read_csv)?,
                     }
                 }
                 ("simulation", "predsim_limit_torques") => {
@@ -133,11 +129,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     s.specific_tensions = match name {
                         "predsim" => predgait_ocp::specific_tension::predsim_specific_tensions(),
                         "none" => Vec::new(),
-                        _ => {
-                            let csv = path.parent().unwrap_or(Path::new(".")).join(name);
-                            let text = std::fs::read_to_string(&csv).map_err(|e| format!("{file}: {k}: {}: {e}", csv.display()))?;
-                            predgait_ocp::specific_tension::read_specific_tensions_csv(&text, &csv.display().to_string())?
-                        }
+                        _ => read_table_file(path, name, &k, predgait_ocp::specific_tension::read_specific_tensions_csv)?,
                     }
                 }
                 ("simulation", "tendon_stiffness_scale") => {
@@ -197,6 +189,14 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
         s.distance_constraints.push(d);
     }
     Ok(())
+}
+
+/// A CSV table named by setting `key` of config file `config`, relative to
+/// the config's folder, read by `parse(text, csv_path)`.
+fn read_table_file<T>(config: &Path, name: &str, key: &str, parse: impl Fn(&str, &str) -> Result<T, String>) -> Result<T, String> {
+    let csv = config.parent().unwrap_or(Path::new(".")).join(name);
+    let text = std::fs::read_to_string(&csv).map_err(|e| format!("{}: {key}: {}: {e}", config.display(), csv.display()))?;
+    parse(&text, &csv.display().to_string())
 }
 
 /// A table of name = number (coordinate_damping, coordinate_stiffness).
@@ -259,10 +259,13 @@ fn read_distances(v: &toml::Value, file: &str) -> Result<Vec<(DistanceSpec, Opti
             }
             let reference = match t.get("reference_height") {
                 None => None,
-                Some(_) => Some(value("reference_height")?)
-                    .filter(|r| *r > 0.0)
-                    .map(Some)
-                    .ok_or_else(|| format!("{file}: {k}.reference_height: expected a positive height (m)"))?,
+                Some(_) => {
+                    let r = value("reference_height")?;
+                    if r <= 0.0 {
+                        return Err(format!("{file}: {k}.reference_height: expected a positive height (m), found {r}"));
+                    }
+                    Some(r)
+                }
             };
             let spec = DistanceSpec {
                 body_a: text("body_a")?,
@@ -384,9 +387,7 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     out += "coordinate_bounds = \"model\"\n";
     out += "specific_tensions = \"none\"\n";
     if !s.tendon_stiffness_scale.is_empty() {
-        out += "tendon_stiffness_scale = { ";
-        out += &s.tendon_stiffness_scale.iter().map(|(m, f)| format!("{m} = {f}")).collect::<Vec<_>>().join(", ");
-        out += " }\n";
+        out += &format!("tendon_stiffness_scale = {{ {} }}\n", table(&s.tendon_stiffness_scale));
     }
     let c = &s.contact;
     let contact: Vec<String> = [
@@ -510,7 +511,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let quiet = args.flag("quiet");
     if guesses.len() == 1 {
-        let summary = solve_guess(&model_path, &s, &ip, &guesses[0], &guess_data[0], &out, "", quiet)?;
+        let summary = solve_guess(&model_path, &s, &ip, &guesses[0], &guess_data[0], &out, quiet)?;
         print_outcome(&model_path, &summary, &out);
         return Ok(());
     }
@@ -659,7 +660,6 @@ fn solve_guess(
     guess_arg: &str,
     guess: &Guess,
     out: &Path,
-    label: &str,
     quiet: bool,
 ) -> Result<serde_json::Value, String> {
     let model = predgait_model::load_model(model_path)?;
@@ -669,13 +669,13 @@ fn solve_guess(
     let mut nlp = build_with_guess(model, s, guess)?;
     if !quiet {
         eprintln!(
-            "{label}{} variables, {} constraints ({} mesh intervals, Radau 3); setup {:.1} s",
+            "{} variables, {} constraints ({} mesh intervals, Radau 3); setup {:.1} s",
             nlp.n_variables(),
             nlp.n_constraints(),
             s.mesh_intervals,
             t0.elapsed().as_secs_f64()
         );
-        eprintln!("{label} iter      objective     inf_pr     inf_du   time");
+        eprintln!(" iter      objective     inf_pr     inf_du   time");
     }
     let mut opts =
         predgait_ipopt::SolverOptions { tol: ip.tol, max_iter: ip.max_iter, mu_strategy: ip.mu_strategy.clone(), ..Default::default() };
@@ -687,7 +687,7 @@ fn solve_guess(
         if !quiet && (it.iter % 10 == 0) {
             // IPOPT reports the iteration that enters restoration twice; `r` marks it as IPOPT does.
             let r = if it.restoration { "r" } else { " " };
-            eprintln!("{label}{:5}{r}{:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed);
+            eprintln!("{:5}{r}{:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed);
         }
         true
     })?;

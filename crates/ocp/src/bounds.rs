@@ -85,10 +85,9 @@ pub const PREDSIM_COORDINATE_BOUNDS: &[(&str, f64, f64, f64, f64, f64, f64)] = &
 
 /// The row for a coordinate: an exact name first, then its unsided name.
 pub fn find<'a>(rows: &'a [CoordinateBounds], coordinate: &str) -> Option<&'a CoordinateBounds> {
-    rows.iter().find(|r| r.coordinate == coordinate).or_else(|| {
-        let base = coordinate.strip_suffix("_r").or_else(|| coordinate.strip_suffix("_l"))?;
-        rows.iter().find(|r| r.coordinate == base)
-    })
+    rows.iter()
+        .find(|r| r.coordinate == coordinate)
+        .or_else(|| rows.iter().find(|r| crate::setup::matches_unsided(coordinate, &r.coordinate)))
 }
 
 /// Read a table in PredSim's CSV layout (`name,Qs_lower,Qs_upper,Qdots_lower,

@@ -119,8 +119,6 @@ pub struct PointDynamics {
     /// (PredSim's MTP spring, 25 N·m/rad in Falisse et al. 2022); not in the
     /// passive-torque cost term.
     pub stiffness: Vec<f64>,
-    /// True for coordinates of the joint attached to ground (no actuation).
-    pub is_root: Vec<bool>,
     /// Divisor of the dynamics residuals (N·m), so IPOPT sees O(1) numbers.
     pub dynamics_scale: f64,
     /// Fiber-length dependence of maintenance heat.
@@ -149,9 +147,9 @@ impl PointDynamics {
         let activation_actuators: Vec<usize> =
             forces.actuators.iter().enumerate().filter(|(_, a)| matches!(a.kind, ActuatorKind::Activation(_))).map(|(i, _)| i).collect();
         let layout = PointLayout { nq: model.n_coordinates(), nm: model.muscles.len(), na: activation_actuators.len(), nd: 0 };
-        let is_root: Vec<bool> = model.coordinates.iter().map(|c| model.joints[c.joint].parent == 0).collect();
-        let damping = is_root.iter().map(|&r| if r { 0.0 } else { joint_damping }).collect();
-        let stiffness = vec![0.0; is_root.len()];
+        // Joint damping on every coordinate but those of the ground joint.
+        let damping = model.coordinates.iter().map(|c| if model.joints[c.joint].parent == 0 { 0.0 } else { joint_damping }).collect();
+        let stiffness = vec![0.0; model.n_coordinates()];
         let dynamics_scale = (model.mass() * 9.81 * 0.1).max(1.0);
         PointDynamics {
             model,
@@ -162,7 +160,6 @@ impl PointDynamics {
             activation_actuators,
             damping,
             stiffness,
-            is_root,
             dynamics_scale,
             length_dependence: smooth_fiber_length_dependence(),
             distances: Vec::new(),

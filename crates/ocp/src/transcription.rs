@@ -146,8 +146,6 @@ pub struct GaitNlp {
     pub guess: Vec<f64>,
     jac_rows: Vec<usize>,
     jac_cols: Vec<usize>,
-    /// Per collocation point: global index of each point-Jacobian nonzero
-    /// (constraint rows only), and its position in the point nonzeros.
     /// The point where `point_out` (values) and, if `jac_valid`,
     /// `point_jac` were evaluated.
     cache_x: Vec<f64>,

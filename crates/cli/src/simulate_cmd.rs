@@ -43,6 +43,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
     let mut distances = Vec::new();
     let mut body_height = None;
     let mut tension_overrides: Vec<(String, f64)> = Vec::new();
+    let mut twitch_overrides: Vec<(String, f64)> = Vec::new();
     for (section, table) in &doc {
         if section == "distance" {
             distances = read_distances(table, &file)?;
@@ -57,6 +58,13 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
             tension_overrides = name_values(table, "specific_tensions", &file)?;
             if let Some((m, v)) = tension_overrides.iter().find(|(_, v)| *v <= 0.0) {
                 return Err(format!("{file}: specific_tensions.{m}: expected a positive specific tension (MPa), found {v}"));
+            }
+            continue;
+        }
+        if section == "slow_twitch_ratios" {
+            twitch_overrides = name_values(table, "slow_twitch_ratios", &file)?;
+            if let Some((m, v)) = twitch_overrides.iter().find(|(_, v)| !(0.0..=1.0).contains(v)) {
+                return Err(format!("{file}: slow_twitch_ratios.{m}: expected a slow-twitch fibre ratio in [0, 1], found {v}"));
             }
             continue;
         }
@@ -132,6 +140,14 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                         _ => read_table_file(path, name, &k, predgait_ocp::specific_tension::read_specific_tensions_csv)?,
                     }
                 }
+                ("simulation", "slow_twitch_ratios") => {
+                    let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\", \"none\" or a CSV file"))?;
+                    s.slow_twitch_ratios = match name {
+                        "predsim" => predgait_ocp::slow_twitch::predsim_slow_twitch_ratios(),
+                        "none" => Vec::new(),
+                        _ => read_table_file(path, name, &k, predgait_ocp::slow_twitch::read_slow_twitch_csv)?,
+                    }
+                }
                 ("simulation", "tendon_stiffness_scale") => {
                     let t = v.as_table().ok_or_else(|| format!("{file}: {k}: expected a table of muscle-name prefix = factor"))?;
                     s.tendon_stiffness_scale = t.iter().map(|(m, f)| Ok((m.clone(), num(f, &k, &file)?))).collect::<Result<_, String>>()?;
@@ -174,6 +190,12 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
         match s.specific_tensions.iter_mut().find(|r| r.0 == m) {
             Some(r) => r.1 = pa,
             None => s.specific_tensions.push((m, pa)),
+        }
+    }
+    for (m, r) in twitch_overrides {
+        match s.slow_twitch_ratios.iter_mut().find(|row| row.0 == m) {
+            Some(row) => row.1 = r,
+            None => s.slow_twitch_ratios.push((m, r)),
         }
     }
     // Distances given for a reference height scale with the body height.
@@ -386,6 +408,7 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     // The resolved tables, so that a re-run needs no other file.
     out += "coordinate_bounds = \"model\"\n";
     out += "specific_tensions = \"none\"\n";
+    out += "slow_twitch_ratios = \"none\"\n";
     if !s.tendon_stiffness_scale.is_empty() {
         out += &format!("tendon_stiffness_scale = {{ {} }}\n", table(&s.tendon_stiffness_scale));
     }
@@ -421,6 +444,14 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         rows.sort_by(|a, b| a.0.cmp(&b.0));
         for (m, v) in rows {
             out += &format!("{m} = {}\n", v / 1e6);
+        }
+    }
+    if !s.slow_twitch_ratios.is_empty() {
+        out += "\n[slow_twitch_ratios]\n";
+        let mut rows: Vec<_> = s.slow_twitch_ratios.iter().collect();
+        rows.sort_by(|a, b| a.0.cmp(&b.0));
+        for (m, v) in rows {
+            out += &format!("{m} = {v}\n");
         }
     }
     for d in &s.distance_constraints {
@@ -710,6 +741,7 @@ fn solve_guess(
     let tf = tr.time[tr.time.len() - 1];
     let distance = s.speed * tf;
     let stance = stance_percent(&tr, 20.0);
+    let basal = predgait_model::metabolics::basal_rate(&nlp.dynamics.muscles.metabolics, mass);
     let summary = json!({
         "converged": r.status.is_success(),
         "status": r.status.to_string(),
@@ -720,7 +752,8 @@ fn solve_guess(
         "gait_cycle_duration": tf,
         "stride_length": distance,
         "stance_percent": {"r": stance[0], "l": stance[1]},
-        "cost_of_transport": cost_of_transport(&tr, mass, distance),
+        "cost_of_transport": cost_of_transport(&tr, mass, distance, basal),
+        "cost_of_transport_muscles": cost_of_transport(&tr, mass, distance, 0.0),
         "solve_seconds": r.seconds,
         "evaluation_seconds": r.eval_seconds,
         "n_variables": nlp.n_variables(),

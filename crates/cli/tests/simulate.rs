@@ -192,6 +192,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         "[simulation]\ncoordinate_bounds = \"bounds.csv\"\ncoordinate_stiffness = { ankle_angle = 25.0 }\n\
          coordinate_damping = { ankle_angle = 2.0 }\nremove_muscles = [\"bifemsh\"]\nbody_height = 1.5\n\
          specific_tensions = \"predsim\"\n[specific_tensions]\nsoleus_r = 0.8\n\
+         [slow_twitch_ratios]\ntib_ant_l = 0.65\n\
          [coordinate_bounds.hip_flexion_r]\nqdot = [-15.0, 15.0]\n\
          [[distance]]\nbody_a = \"calcn_r\"\nbody_b = \"calcn_l\"\nmin = 0.09\nmax = 2.0\nreference_height = 1.8\n",
     )
@@ -211,6 +212,9 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         "min = 0.075",
         "soleus_r = 0.8",
         "vasti_l = 0.5159",
+        "tib_ant_l = 0.65",
+        "tib_ant_r = 0.7",
+        "soleus_l = 0.803",
     ] {
         assert!(settings.contains(line), "settings.toml lacks '{line}':\n{settings}");
     }
@@ -239,6 +243,8 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         ("[coordinate_bounds.knee_angle_r]\nq = [1.0, -1.0]\n", "coordinate_bounds.knee_angle_r.q"),
         ("[coordinate_bounds.knee_angle_r]\nqdd = [-1.0, 1.0]\n", "coordinate_bounds.knee_angle_r.qdd"),
         ("[specific_tensions]\nsoleus_r = -0.8\n", "specific_tensions.soleus_r"),
+        ("[slow_twitch_ratios]\nsoleus_r = 1.2\n", "slow_twitch_ratios.soleus_r"),
+        ("[simulation]\nslow_twitch_ratios = \"nofile.csv\"\n", "nofile.csv"),
         ("[[distance]]\nbody_a = \"calcn_r\"\nbody_b = \"calcn_l\"\nmin = 0.09\nmax = 2.0\nreference_height = 1.8\n", "body_height"),
     ] {
         std::fs::write(&cfg, text).unwrap();

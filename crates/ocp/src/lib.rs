@@ -8,6 +8,7 @@ pub mod collocation;
 pub mod point;
 pub mod results;
 pub mod setup;
+pub mod slow_twitch;
 pub mod solve;
 pub mod sparsity;
 pub mod specific_tension;

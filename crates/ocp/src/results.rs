@@ -161,11 +161,15 @@ pub fn stance_percent(tr: &Trajectories, threshold: f64) -> [f64; 2] {
     out
 }
 
-/// Metabolic cost of transport (J/(kg·m)), muscles only (no basal rate).
-pub fn cost_of_transport(tr: &Trajectories, mass: f64, distance: f64) -> f64 {
+/// Metabolic cost of transport (J/(kg·m)): the muscles' metabolic rate plus
+/// the basal rate `basal` (W), integrated over the cycle by the trapezoidal
+/// rule and divided by body mass and distance travelled, as PredSim reports
+/// it (`PostProcess_metabolic_energy`, Bhargava et al. 2004 with OpenSim's
+/// basal rate 1.2 W/kg); `basal` = 0 gives the muscles' share alone.
+pub fn cost_of_transport(tr: &Trajectories, mass: f64, distance: f64, basal: f64) -> f64 {
     let mut e = 0.0;
     for k in 1..tr.time.len() {
-        e += 0.5 * (tr.metabolic_rate[k] + tr.metabolic_rate[k - 1]) * (tr.time[k] - tr.time[k - 1]);
+        e += (0.5 * (tr.metabolic_rate[k] + tr.metabolic_rate[k - 1]) + basal) * (tr.time[k] - tr.time[k - 1]);
     }
     e / (mass * distance)
 }
@@ -224,4 +228,26 @@ pub fn write_trajectories(nlp: &GaitNlp, tr: &Trajectories, dir: &Path) -> std::
         })
         .collect();
     write_storage(&dir.join("muscles.sto"), "predicted muscle excitation, activation and tendon force", &mlabels, &mrows, false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cost_of_transport_adds_the_basal_rate() {
+        // A rate rising linearly 100 → 300 W over 1 s: 200 J by the
+        // trapezoidal rule; basal 60 W adds 60 J; 50 kg over 1.25 m.
+        let tr = Trajectories {
+            time: vec![0.0, 0.5, 1.0],
+            q: vec![],
+            activation: vec![],
+            excitation: vec![],
+            tendon_force: vec![],
+            grf: vec![],
+            metabolic_rate: vec![100.0, 200.0, 300.0],
+        };
+        assert!((cost_of_transport(&tr, 50.0, 1.25, 0.0) - 200.0 / 62.5).abs() < 1e-12);
+        assert!((cost_of_transport(&tr, 50.0, 1.25, 60.0) - 260.0 / 62.5).abs() < 1e-12);
+    }
 }

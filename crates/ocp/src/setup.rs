@@ -146,6 +146,9 @@ pub struct SimulationSettings {
     /// `specific_tension` for those muscles (default PredSim's table,
     /// [`crate::specific_tension::predsim_specific_tensions`]).
     pub specific_tensions: Vec<(String, f64)>,
+    /// Slow-twitch fibre ratio by exact muscle name (default PredSim's table,
+    /// [`crate::slow_twitch::predsim_slow_twitch_ratios`]); 0.5 for others.
+    pub slow_twitch_ratios: Vec<(String, f64)>,
     /// Initial guess of the gait-cycle duration (s).
     /// Duration of the problem's cycle (s) in the quasi-random guess; None:
     /// PredSim's rule by speed ([`quasi_random_final_time`]).
@@ -183,6 +186,7 @@ impl Default for SimulationSettings {
             metabolic_model: MetabolicModel::PredSim,
             specific_tension: 0.25e6,
             specific_tensions: crate::specific_tension::predsim_specific_tensions(),
+            slow_twitch_ratios: crate::slow_twitch::predsim_slow_twitch_ratios(),
             guess_final_time: None,
             surrogate_tolerance: 1e-3,
         }
@@ -353,6 +357,7 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     for (k, p) in muscles.metabolic.iter_mut().enumerate() {
         let name = &model.muscles[k].name;
         p.specific_tension = s.specific_tensions.iter().find(|(m, _)| m == name).map(|r| r.1).unwrap_or(s.specific_tension);
+        p.ratio_slow_twitch_fibers = s.slow_twitch_ratios.iter().find(|(m, _)| m == name).map_or(0.5, |r| r.1);
     }
     let mut forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
     forces.smooth_friction = Some(1e-4);

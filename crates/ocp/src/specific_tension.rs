@@ -119,23 +119,36 @@ pub fn predsim_specific_tensions() -> Vec<(String, f64)> {
 /// Read a table in PredSim's CSV layout (`name,specific_tension`, MPa) as
 /// (muscle, σ in Pa); errors name the file and line.
 pub fn read_specific_tensions_csv(text: &str, file: &str) -> Result<Vec<(String, f64)>, String> {
+    let rows = read_muscle_csv(text, file, "specific_tension", "a positive number (MPa)", |s| s > 0.0)?;
+    Ok(rows.into_iter().map(|(m, s)| (m, s * 1e6)).collect())
+}
+
+/// Read a per-muscle CSV table (`name,<column>`, one row per muscle), keeping
+/// the values `valid` accepts; errors name the file, line and value.
+pub fn read_muscle_csv(
+    text: &str,
+    file: &str,
+    column: &str,
+    expected: &str,
+    valid: impl Fn(f64) -> bool,
+) -> Result<Vec<(String, f64)>, String> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines.next().ok_or_else(|| format!("{file}: empty specific-tension table"))?;
+    let (_, header) = lines.next().ok_or_else(|| format!("{file}: empty {column} table"))?;
     let cols: Vec<String> = header.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
-    let (Some(iname), Some(ival)) = (cols.iter().position(|c| c == "name"), cols.iter().position(|c| c == "specific_tension")) else {
-        return Err(format!("{file}:1: expected columns 'name' and 'specific_tension'"));
+    let (Some(iname), Some(ival)) = (cols.iter().position(|c| c == "name"), cols.iter().position(|c| c == column)) else {
+        return Err(format!("{file}:1: expected columns 'name' and '{column}'"));
     };
     lines
         .map(|(n, line)| {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
             let name = cells.get(iname).copied().filter(|s| !s.is_empty()).ok_or_else(|| format!("{file}:{}: empty muscle name", n + 1))?;
             let v = cells.get(ival).copied().unwrap_or("");
-            let sigma = v
+            let x = v
                 .parse::<f64>()
                 .ok()
-                .filter(|s| s.is_finite() && *s > 0.0)
-                .ok_or_else(|| format!("{file}:{}: specific_tension '{v}' is not a positive number (MPa)", n + 1))?;
-            Ok((name.to_string(), sigma * 1e6))
+                .filter(|x| x.is_finite() && valid(*x))
+                .ok_or_else(|| format!("{file}:{}: {column} '{v}' is not {expected}", n + 1))?;
+            Ok((name.to_string(), x))
         })
         .collect()
 }

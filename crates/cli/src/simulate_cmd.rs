@@ -16,6 +16,8 @@ struct IpoptSettings {
     constr_viol_tol: Option<f64>,
     max_iter: i32,
     mu_strategy: String,
+    /// Any other IPOPT option, `[ipopt.options]` name = value.
+    options: Vec<(String, predgait_ipopt::OptionValue)>,
 }
 
 fn num(v: &toml::Value, key: &str, file: &str) -> Result<f64, String> {
@@ -177,6 +179,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     ip.constr_viol_tol = Some(t)
                 }
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
+                ("ipopt", "options") => ip.options = ipopt_options(v, &file)?,
                 ("ipopt", "mu_strategy") => {
                     ip.mu_strategy = v.as_str().ok_or_else(|| format!("{file}: {k}: expected a string"))?.to_string()
                 }
@@ -473,7 +476,57 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if let Some(t) = ip.constr_viol_tol {
         out += &format!("constr_viol_tol = {t}\n");
     }
+    if !ip.options.is_empty() {
+        out += "\n[ipopt.options]\n";
+        for (k, v) in &ip.options {
+            out += &match v {
+                predgait_ipopt::OptionValue::Str(s) => format!("{k} = \"{s}\"\n"),
+                predgait_ipopt::OptionValue::Int(i) => format!("{k} = {i}\n"),
+                predgait_ipopt::OptionValue::Num(x) => format!("{k} = {x:?}\n"),
+            };
+        }
+    }
     out
+}
+
+/// `[ipopt.options]`: IPOPT options by name (strings, integers, floats;
+/// true/false as yes/no). Options predgait sets itself, or that would abort
+/// or break the solve, are refused with the reason.
+fn ipopt_options(v: &toml::Value, file: &str) -> Result<Vec<(String, predgait_ipopt::OptionValue)>, String> {
+    use predgait_ipopt::OptionValue;
+    let t = v.as_table().ok_or_else(|| format!("{file}: ipopt.options: expected a table of IPOPT option = value"))?;
+    let mut out = Vec::new();
+    for (k, v) in t {
+        let key = format!("ipopt.options.{k}");
+        match k.as_str() {
+            "tol" | "max_iter" | "mu_strategy" | "constr_viol_tol" => {
+                return Err(format!("{file}: {key}: set it as ipopt.{k}"));
+            }
+            "hessian_approximation" => {
+                return Err(format!("{file}: {key}: predgait supplies no exact Hessian yet; IPOPT runs limited-memory"));
+            }
+            "print_level" | "file_print_level" | "output_file" => {
+                return Err(format!("{file}: {key}: predgait prints its own progress; not settable"));
+            }
+            _ => {}
+        }
+        let value = match v {
+            toml::Value::String(s) => OptionValue::Str(s.clone()),
+            toml::Value::Integer(i) => OptionValue::Int(i32::try_from(*i).map_err(|_| format!("{file}: {key}: {i} is out of range"))?),
+            toml::Value::Float(x) if x.is_finite() => OptionValue::Num(*x),
+            toml::Value::Boolean(b) => OptionValue::from(*b),
+            _ => return Err(format!("{file}: {key}: expected a string, integer, float or true/false")),
+        };
+        // IPOPT 3.11.9 aborts the whole process with this scaling method.
+        if k == "nlp_scaling_method"
+            && matches!(&value, OptionValue::Str(s) if s == "equilibration-based")
+            && predgait_ipopt::IPOPT_VERSION.starts_with("3.11")
+        {
+            return Err(format!("{file}: {key}: \"equilibration-based\" aborts IPOPT {}", predgait_ipopt::IPOPT_VERSION));
+        }
+        out.push((k.clone(), value));
+    }
+    Ok(out)
 }
 
 pub fn run(argv: &[String]) -> Result<(), String> {
@@ -488,7 +541,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     };
     let out = PathBuf::from(args.option("out").ok_or("missing --out DIR")?);
     let mut s = SimulationSettings::default();
-    let mut ip = IpoptSettings { tol: 1e-4, constr_viol_tol: None, max_iter: 3000, mu_strategy: "adaptive".into() };
+    let mut ip = IpoptSettings { tol: 1e-4, constr_viol_tol: None, max_iter: 3000, mu_strategy: "adaptive".into(), options: Vec::new() };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
     }
@@ -713,6 +766,7 @@ fn solve_guess(
     if let Some(t) = ip.constr_viol_tol {
         opts.extra.push(("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(t)));
     }
+    opts.extra.extend(ip.options.iter().cloned());
     let start = nlp.guess.clone();
     let r = predgait_ocp::solve::solve(&mut nlp, start, &opts, |it| {
         if !quiet && (it.iter % 10 == 0) {
@@ -742,6 +796,14 @@ fn solve_guess(
     let distance = s.speed * tf;
     let stance = stance_percent(&tr, 20.0);
     let basal = predgait_model::metabolics::basal_rate(&nlp.dynamics.muscles.metabolics, mass);
+    // Not converged: say where the Lagrangian is not stationary.
+    let residuals = if r.status.is_success() { Vec::new() } else { predgait_ocp::solve::largest_dual_residuals(&mut nlp, &r, 8) };
+    if !quiet && !residuals.is_empty() {
+        eprintln!("largest dual-infeasibility entries at the final point:");
+        for (v, g) in &residuals {
+            eprintln!("  {g:12.4e}  {v}");
+        }
+    }
     let summary = json!({
         "converged": r.status.is_success(),
         "status": r.status.to_string(),
@@ -759,6 +821,7 @@ fn solve_guess(
         "n_variables": nlp.n_variables(),
         "n_constraints": nlp.n_constraints(),
         "guess": guess_arg,
+        "largest_dual_residuals": residuals.iter().map(|(v, g)| json!({"variable": v, "residual": g})).collect::<Vec<_>>(),
     });
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?)
         .map_err(|e| e.to_string())?;

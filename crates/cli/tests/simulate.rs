@@ -52,6 +52,19 @@ fn default_model_pipeline_writes_the_contract_files() {
     let (code, err) = simulate(&["--mesh", "4", "--speed", "1.2", "--max-iter", "3", "--quiet", "--out", dir.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     check_outputs(&dir, 4);
+    // Not converged after 3 iterations: summary.json says where the
+    // Lagrangian is not stationary, leaving out the fixed variables (the
+    // locked lumbar coordinate).
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let residuals = summary["largest_dual_residuals"].as_array().unwrap();
+    assert_eq!(residuals.len(), 8, "{residuals:?}");
+    let values: Vec<f64> = residuals.iter().map(|r| r["residual"].as_f64().unwrap().abs()).collect();
+    assert!(values.windows(2).all(|w| w[0] >= w[1]) && values[0] > 0.0, "{values:?}");
+    for r in residuals {
+        let v = r["variable"].as_str().unwrap();
+        assert!(v.contains("point") || v == "final time", "{v}");
+        assert!(!v.contains("lumbar_extension"), "fixed variable listed: {v}");
+    }
     // The written settings repeat the run.
     let (code, err) = simulate(&[
         "--config",
@@ -260,6 +273,45 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
             dir.join("bad").to_str().unwrap(),
         ]);
         assert_eq!(code, 2, "{text}: {err}");
+        assert!(err.contains(expect), "{text}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn ipopt_options_pass_through_and_are_checked() {
+    let dir = std::env::temp_dir().join(format!("predgait-sim-ipopt-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("sim.toml");
+    let run = |text: &str, out: &str| {
+        std::fs::write(&cfg, text).unwrap();
+        simulate(&[
+            "--config",
+            cfg.to_str().unwrap(),
+            "--mesh",
+            "4",
+            "--max-iter",
+            "1",
+            "--quiet",
+            "--out",
+            dir.join(out).to_str().unwrap(),
+        ])
+    };
+    let (code, err) = run("[ipopt.options]\nlimited_memory_max_history = 20\nbound_push = 0.001\nmu_oracle = \"loqo\"\n", "run");
+    assert_eq!(code, 0, "{err}");
+    let settings = std::fs::read_to_string(dir.join("run/settings.toml")).unwrap();
+    for line in ["[ipopt.options]", "limited_memory_max_history = 20", "bound_push = 0.001", "mu_oracle = \"loqo\""] {
+        assert!(settings.contains(line), "settings.toml lacks '{line}':\n{settings}");
+    }
+    for (text, expect) in [
+        ("[ipopt.options]\nhessian_approximation = \"exact\"\n", "ipopt.options.hessian_approximation"),
+        ("[ipopt.options]\ntol = 1e-6\n", "set it as ipopt.tol"),
+        ("[ipopt.options]\nno_such_option = 3\n", "no_such_option"),
+        ("[ipopt.options]\nbound_push = [1]\n", "ipopt.options.bound_push"),
+    ] {
+        let (code, err) = run(text, "bad");
+        assert_ne!(code, 0, "{text}: {err}");
         assert!(err.contains(expect), "{text}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();

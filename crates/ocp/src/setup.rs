@@ -583,7 +583,8 @@ pub fn quasi_random_guess(nlp: &GaitNlp, s: &SimulationSettings) -> Vec<f64> {
 
 /// Data-informed guess from a motion (.mot/.sto with coordinate columns):
 /// the file's time span is taken as one gait cycle, resampled (linear
-/// interpolation) to the collocation points; speeds by central differences;
+/// interpolation) to the collocation points and lasting the file's span or,
+/// when set, `guess_final_time`; speeds by central differences;
 /// the forward translation starts at 0. Muscle states as the quasi-random
 /// guess. Errors name the file and any coordinate column that is missing.
 pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osim::Storage, file: &str) -> Result<Vec<f64>, String> {
@@ -613,7 +614,10 @@ pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osi
     if s.half_cycle {
         t1 = 0.5 * (t0 + t1);
     }
-    let tf = t1 - t0;
+    let span = t1 - t0;
+    // The motion's own duration, or `guess_final_time` (PredSim's
+    // data-informed guess takes its speed rule and compresses the data into it).
+    let tf = s.guess_final_time.unwrap_or(span);
     let mut x = quasi_random_guess(nlp, &SimulationSettings { guess_final_time: Some(tf), ..s.clone() });
     let fx = nlp.settings.forward_coordinate;
     let interp = |c: usize, t: f64| -> f64 {
@@ -625,18 +629,20 @@ pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osi
     let tau = &nlp.radau.tau;
     for p in 0..nlp.n_state_points() {
         let (k, r) = (p / 3, p % 3);
-        let t = t0 + (k as f64 + tau[r]) * tf / s.mesh_intervals as f64;
+        let t = t0 + (k as f64 + tau[r]) * span / s.mesh_intervals as f64;
         for (i, co) in model.coordinates.iter().enumerate() {
             let Some(c) = cols[i] else { continue };
             let conv = if motion.in_degrees && co.motion_type != MotionType::Translational { std::f64::consts::PI / 180.0 } else { 1.0 };
-            let dt = 1e-3 * tf;
+            // Speeds in the problem's time (the motion's time × tf / span).
+            let conv_speed = conv * span / tf;
+            let dt = 1e-3 * span;
             let (ta, tb) = ((t - dt).max(t0), (t + dt).min(t1));
             let mut q = interp(c, t) * conv;
             if i == fx {
                 q -= interp(c, t0) * conv;
             }
             x[nlp.state(p, l.q(i))] = q;
-            x[nlp.state(p, l.qd(i))] = (interp(c, tb) - interp(c, ta)) * conv / (tb - ta);
+            x[nlp.state(p, l.qd(i))] = (interp(c, tb) - interp(c, ta)) * conv_speed / (tb - ta);
         }
     }
     // Accelerations at the collocation points from the speeds (Radau derivative).

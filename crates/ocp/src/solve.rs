@@ -115,3 +115,28 @@ pub fn solve(
     r.last_iterate = r.last_iterate.map(|y| p.to_unscaled(&y));
     Ok(r)
 }
+
+/// Where a solve is not stationary: the `k` largest entries of the gradient of
+/// the Lagrangian ∇f + Jᵀλ − z_L + z_U (IPOPT's dual infeasibility before its
+/// own scaling; fixed variables left out) of the scaled problem at the final
+/// point and multipliers of
+/// `r` (as returned by [`solve`], `x` unscaled), as (variable, value).
+pub fn largest_dual_residuals(nlp: &mut GaitNlp, r: &SolveResult, k: usize) -> Vec<(String, f64)> {
+    let y: Vec<f64> = r.x.iter().zip(&nlp.scale).map(|(x, s)| x / s).collect();
+    let mut p = ScaledNlp::new(nlp, r.x.clone());
+    let mut grad = vec![0.0; y.len()];
+    p.gradient(&y, &mut grad);
+    let mut vals = vec![0.0; p.structure.len()];
+    p.jacobian_values(&y, &mut vals);
+    for (&(row, col), v) in p.structure.iter().zip(&vals) {
+        grad[col] += v * r.lambda[row];
+    }
+    for (i, g) in grad.iter_mut().enumerate() {
+        *g += r.z_upper[i] - r.z_lower[i];
+    }
+    // IPOPT takes fixed variables (equal bounds) out of the problem.
+    let (lo, hi) = p.nlp.variable_bounds();
+    let mut order: Vec<usize> = (0..grad.len()).filter(|&i| grad[i].is_finite() && lo[i] < hi[i]).collect();
+    order.sort_by(|&a, &b| grad[b].abs().total_cmp(&grad[a].abs()));
+    order.into_iter().take(k).map(|i| (p.nlp.describe_variable(i), grad[i])).collect()
+}

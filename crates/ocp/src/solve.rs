@@ -5,11 +5,23 @@ use crate::transcription::GaitNlp;
 use predgait_ipopt::{IterationInfo, Nlp, SolveResult, SolverOptions};
 
 /// [`GaitNlp`] as IPOPT's [`Nlp`], scaled.
+///
+/// Constraints that depend on fixed variables only (equal bounds: a locked
+/// coordinate's defects and periodicity) are constant; IPOPT removes fixed
+/// variables, so they would be zero rows that make the constraint Jacobian
+/// rank-deficient. They are checked once and not handed to IPOPT.
 pub struct ScaledNlp<'a> {
     pub nlp: &'a mut GaitNlp,
     sg: Vec<f64>,
     x: Vec<f64>,
+    /// Jacobian structure in IPOPT's row numbering.
     structure: Vec<(usize, usize)>,
+    /// Index into the GaitNlp's Jacobian values of each `structure` entry.
+    entries: Vec<usize>,
+    /// GaitNlp row of each IPOPT row.
+    rows: Vec<usize>,
+    g_full: Vec<f64>,
+    vals_full: Vec<f64>,
     /// Initial guess (unscaled).
     pub start: Vec<f64>,
 }
@@ -17,9 +29,67 @@ pub struct ScaledNlp<'a> {
 impl<'a> ScaledNlp<'a> {
     pub fn new(nlp: &'a mut GaitNlp, start: Vec<f64>) -> Self {
         let sg = nlp.constraint_scales();
-        let structure = nlp.jacobian_structure();
-        let n = nlp.n_variables();
-        ScaledNlp { nlp, sg, x: vec![0.0; n], structure, start }
+        let full = nlp.jacobian_structure();
+        let (n, m) = (nlp.n_variables(), nlp.n_constraints());
+        let (lo, hi) = nlp.variable_bounds();
+        // A row is constant if its derivatives with respect to every free
+        // variable vanish at two points: the start and a perturbed start
+        // (free variables moved by ~1e-3 of their scale). Structure alone is
+        // not enough: a locked coordinate's defects enter the duration times
+        // its (fixed, zero) speed.
+        let mut free_row = vec![false; m];
+        let mut vals = vec![0.0; full.len()];
+        for trial in 0..2 {
+            let x: Vec<f64> = (0..n)
+                .map(|i| {
+                    let bump = if trial == 0 { 0.0 } else { 1e-3 * nlp.scale[i] * (((i * 7919) % 13) as f64 / 6.0 - 1.0) };
+                    (start[i] + bump).clamp(lo[i], hi[i])
+                })
+                .collect();
+            nlp.jacobian_values(&x, &mut vals);
+            for (k, &(r, c)) in full.iter().enumerate() {
+                if lo[c] < hi[c] && vals[k] != 0.0 {
+                    free_row[r] = true;
+                }
+            }
+        }
+        let rows: Vec<usize> = (0..m).filter(|&r| free_row[r]).collect();
+        let mut ipopt_row = vec![usize::MAX; m];
+        for (k, &r) in rows.iter().enumerate() {
+            ipopt_row[r] = k;
+        }
+        let entries: Vec<usize> = (0..full.len()).filter(|&k| free_row[full[k].0]).collect();
+        let structure = entries.iter().map(|&k| (ipopt_row[full[k].0], full[k].1)).collect();
+        let vals_full = vec![0.0; full.len()];
+        ScaledNlp { nlp, sg, x: vec![0.0; n], structure, entries, rows, g_full: vec![0.0; m], vals_full, start }
+    }
+
+    /// GaitNlp rows left out as constant (see [`ScaledNlp`]).
+    pub fn constant_rows(&self) -> Vec<usize> {
+        let mut kept = vec![false; self.nlp.n_constraints()];
+        for &r in &self.rows {
+            kept[r] = true;
+        }
+        (0..kept.len()).filter(|&r| !kept[r]).collect()
+    }
+
+    /// Constraint rows that depend on fixed variables only and whose constant
+    /// value lies outside their bounds, at the fixed values (unscaled), as
+    /// (row description, value): such a problem is infeasible as posed.
+    pub fn violated_constant_rows(&mut self) -> Vec<(String, f64)> {
+        let (lo, hi) = self.nlp.variable_bounds();
+        let x: Vec<f64> = self.start.iter().enumerate().map(|(i, v)| v.clamp(lo[i], hi[i])).collect();
+        let mut g = vec![0.0; self.nlp.n_constraints()];
+        self.nlp.constraints(&x, &mut g);
+        let (glo, ghi) = self.nlp.constraint_bounds();
+        let mut kept = vec![false; g.len()];
+        for &r in &self.rows {
+            kept[r] = true;
+        }
+        (0..g.len())
+            .filter(|&r| !kept[r] && !(glo[r] - 1e-9 * self.sg[r] <= g[r] && g[r] <= ghi[r] + 1e-9 * self.sg[r]))
+            .map(|r| (self.nlp.describe_row(r), g[r]))
+            .collect()
     }
 
     fn unscale(&mut self, y: &[f64]) {
@@ -39,7 +109,7 @@ impl Nlp for ScaledNlp<'_> {
         self.nlp.n_variables()
     }
     fn m(&self) -> usize {
-        self.nlp.n_constraints()
+        self.rows.len()
     }
     fn bounds(&self, x_lo: &mut [f64], x_hi: &mut [f64], g_lo: &mut [f64], g_hi: &mut [f64]) {
         let (lo, hi) = self.nlp.variable_bounds();
@@ -48,9 +118,9 @@ impl Nlp for ScaledNlp<'_> {
             x_hi[i] = hi[i] / self.nlp.scale[i];
         }
         let (glo, ghi) = self.nlp.constraint_bounds();
-        for r in 0..glo.len() {
-            g_lo[r] = glo[r] / self.sg[r];
-            g_hi[r] = ghi[r] / self.sg[r];
+        for (k, &r) in self.rows.iter().enumerate() {
+            g_lo[k] = glo[r] / self.sg[r];
+            g_hi[k] = ghi[r] / self.sg[r];
         }
     }
     fn initial_point(&self, y: &mut [f64]) {
@@ -79,10 +149,10 @@ impl Nlp for ScaledNlp<'_> {
     fn constraints(&mut self, y: &[f64], g: &mut [f64]) -> bool {
         self.unscale(y);
         let x = std::mem::take(&mut self.x);
-        self.nlp.constraints(&x, g);
+        self.nlp.constraints(&x, &mut self.g_full);
         self.x = x;
-        for (v, s) in g.iter_mut().zip(&self.sg) {
-            *v /= s;
+        for (v, &r) in g.iter_mut().zip(&self.rows) {
+            *v = self.g_full[r] / self.sg[r];
         }
         g.iter().all(|v| v.is_finite())
     }
@@ -92,10 +162,10 @@ impl Nlp for ScaledNlp<'_> {
     fn jacobian_values(&mut self, y: &[f64], vals: &mut [f64]) -> bool {
         self.unscale(y);
         let x = std::mem::take(&mut self.x);
-        self.nlp.jacobian_values(&x, vals);
+        self.nlp.jacobian_values(&x, &mut self.vals_full);
         self.x = x;
-        for (k, &(r, c)) in self.structure.iter().enumerate() {
-            vals[k] *= self.nlp.scale[c] / self.sg[r];
+        for (k, (&e, &(r, c))) in self.entries.iter().zip(&self.structure).enumerate() {
+            vals[k] = self.vals_full[e] * self.nlp.scale[c] / self.sg[self.rows[r]];
         }
         vals.iter().all(|v| v.is_finite())
     }
@@ -109,6 +179,11 @@ pub fn solve(
     on_iteration: impl FnMut(&IterationInfo) -> bool,
 ) -> Result<SolveResult, String> {
     let mut p = ScaledNlp::new(nlp, start);
+    if let Some((row, g)) = p.violated_constant_rows().into_iter().next() {
+        return Err(format!(
+            "constraint {row} depends on fixed variables only and is violated there (value {g:e}); the problem is infeasible as posed"
+        ));
+    }
     let mut r = predgait_ipopt::solve(&mut p, opts, on_iteration).map_err(|e| e.to_string())?;
     r.x = p.to_unscaled(&r.x);
     r.best_x = r.best_x.map(|y| p.to_unscaled(&y));

@@ -494,7 +494,7 @@ impl GaitNlp {
             let d = &self.dynamics.distances[k - l.out_dist(0)];
             format!("distance between {} and {}", model.bodies[d.body_a].name, model.bodies[d.body_b].name)
         } else {
-            format!("collocation defect of state {}", k - l.n_constraints())
+            format!("collocation defect of {}", self.input_name(k - l.n_constraints()))
         };
         format!("collocation point {c}: {what}")
     }

@@ -32,16 +32,25 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
         specific_tension: 0.75e6,
         ..Default::default()
     };
-    let model = predgait_model::load_model(&model).unwrap();
     let guess = Guess::Motion(predgait_osim::read_storage(&motion).unwrap(), motion.display().to_string());
-    let mut nlp = build_with_guess(model, &s, &guess).unwrap();
+    solve_and_check(&model, &s, &guess, 1500, !half_cycle);
+}
+
+/// Solve to "Optimal Solution Found" within `max_iter` iterations and check
+/// the returned point independently; `again`: a second solve of the same
+/// problem takes the same path bit for bit.
+fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Guess, max_iter: i32, again: bool) -> f64 {
+    let half_cycle = s.half_cycle;
+    let mesh = s.mesh_intervals;
+    let model = predgait_model::load_model(model).unwrap();
+    let mut nlp = build_with_guess(model, s, guess).unwrap();
     // PredSim's constraint-violation tolerance (S.solver.constr_viol_tol_ipopt
     // = 6), so that IPOPT guarantees the 1e-6 checked below at the point it
     // tested; honor_original_bounds = no returns that point (IPOPT would
     // otherwise project it onto the unrelaxed variable bounds, moving the
     // constraint values by up to ~1e-6).
     let opts = predgait_ipopt::SolverOptions {
-        max_iter: 1500,
+        max_iter,
         extra: vec![
             ("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(1e-6)),
             ("honor_original_bounds".into(), predgait_ipopt::OptionValue::Str("no".into())),
@@ -53,7 +62,7 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
     let r = solve(&mut nlp, start, &opts, |_| true).unwrap();
     println!("half_cycle {half_cycle}, N {mesh}: {} after {} iterations, objective {:.3}", r.status, r.iterations, r.objective);
     assert!(r.status.is_success(), "{}", r.status);
-    if !half_cycle {
+    if again {
         // Reproducible: the same problem takes the same path (predgait_ipopt
         // runs SCOTCH and OpenBLAS single-threaded for this).
         let again = solve(&mut nlp, r_start.clone(), &opts, |_| true).unwrap();
@@ -91,7 +100,8 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
         let (end, start) = (x[nlp.state(last, l.q(i))], x[nlp.state(0, l.q(partner))]);
         assert!((end - start).abs() < 1e-6, "{name}: end {end} vs start of {} {start}", names[partner]);
     }
-    assert!(tf > s.final_time_bounds[0] && tf < s.final_time_bounds[1]);
+    assert!(tf > s.final_time_bounds[0] && tf < s.final_time_bounds[1], "duration {tf} at a bound {:?}", s.final_time_bounds);
+    r.objective
 }
 
 #[test]

@@ -87,7 +87,10 @@ impl<'a> ScaledNlp<'a> {
             kept[r] = true;
         }
         (0..g.len())
-            .filter(|&r| !kept[r] && !(glo[r] - 1e-9 * self.sg[r] <= g[r] && g[r] <= ghi[r] + 1e-9 * self.sg[r]))
+            .filter(|&r| {
+                let holds = glo[r] - 1e-9 * self.sg[r] <= g[r] && g[r] <= ghi[r] + 1e-9 * self.sg[r];
+                !kept[r] && !holds
+            })
             .map(|r| (self.nlp.describe_row(r), g[r]))
             .collect()
     }

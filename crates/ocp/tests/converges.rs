@@ -1,11 +1,13 @@
 //! A small predictive problem solves to IPOPT's "Optimal Solution Found":
-//! the CP child's 2D model (BCN_CP1, PredSim's settings for it) on a coarse
+//! the registry model gait9dof18musc (the README demo's settings, from
+//! PredSim's quasi-random guess; needs nothing outside the project) and the
+//! CP child's 2D model (BCN_CP1, PredSim's settings for it) on a coarse
 //! mesh from the child's measured gait, full cycle and half cycle with
 //! left/right symmetry. The solution is checked independently of IPOPT's
 //! verdict: every constraint holds, the cycle is periodic (mirrored for the
 //! half cycle) and the pelvis moves at the imposed speed; a second solve of
 //! the same problem ends at the same point.
-use predgait_ocp::setup::{build_with_guess, Guess, SimulationSettings};
+use predgait_ocp::setup::{build_with_guess, ContactOverride, Guess, SimulationSettings};
 use predgait_ocp::solve::solve;
 use std::path::PathBuf;
 
@@ -39,7 +41,7 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
 /// Solve to "Optimal Solution Found" within `max_iter` iterations and check
 /// the returned point independently; `again`: a second solve of the same
 /// problem takes the same path bit for bit.
-fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Guess, max_iter: i32, again: bool) -> f64 {
+fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Guess, max_iter: i32, again: bool) {
     let half_cycle = s.half_cycle;
     let mesh = s.mesh_intervals;
     let model = predgait_model::load_model(model).unwrap();
@@ -101,7 +103,23 @@ fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Gues
         assert!((end - start).abs() < 1e-6, "{name}: end {end} vs start of {} {start}", names[partner]);
     }
     assert!(tf > s.final_time_bounds[0] && tf < s.final_time_bounds[1], "duration {tf} at a bound {:?}", s.final_time_bounds);
-    r.objective
+}
+
+/// The README demo's problem (`examples/demo-gait9.toml`) on 20 intervals:
+/// half a cycle with left/right symmetry from the quasi-random guess.
+#[test]
+fn default_model_half_cycle_converges() {
+    let model = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    let s = SimulationSettings {
+        mesh_intervals: 20,
+        speed: 1.2,
+        half_cycle: true,
+        final_time_bounds: [0.45, 0.9],
+        specific_tension: 0.75e6,
+        contact: ContactOverride { stiffness: Some(2.6e6), viscous_friction: Some(0.5), ..Default::default() },
+        ..Default::default()
+    };
+    solve_and_check(&model, &s, &Guess::QuasiRandom, 1500, false);
 }
 
 #[test]

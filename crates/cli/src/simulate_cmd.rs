@@ -18,6 +18,9 @@ struct IpoptSettings {
     mu_strategy: String,
     /// Any other IPOPT option, `[ipopt.options]` name = value.
     options: Vec<(String, predgait_ipopt::OptionValue)>,
+    /// Exact Hessian of the Lagrangian (true) or IPOPT's limited-memory
+    /// approximation (false, the default as in PredSim).
+    exact_hessian: bool,
 }
 
 fn num(v: &toml::Value, key: &str, file: &str) -> Result<f64, String> {
@@ -180,6 +183,13 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 }
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
                 ("ipopt", "options") => ip.options = ipopt_options(v, &file)?,
+                ("ipopt", "hessian") => {
+                    ip.exact_hessian = match v.as_str() {
+                        Some("exact") => true,
+                        Some("limited-memory") => false,
+                        _ => return Err(format!("{file}: {k}: expected \"exact\" or \"limited-memory\", found {v}")),
+                    }
+                }
                 ("ipopt", "mu_strategy") => {
                     ip.mu_strategy = v.as_str().ok_or_else(|| format!("{file}: {k}: expected a string"))?.to_string()
                 }
@@ -476,6 +486,7 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if let Some(t) = ip.constr_viol_tol {
         out += &format!("constr_viol_tol = {t}\n");
     }
+    out += &format!("hessian = \"{}\"\n", if ip.exact_hessian { "exact" } else { "limited-memory" });
     if !ip.options.is_empty() {
         out += "\n[ipopt.options]\n";
         for (k, v) in &ip.options {
@@ -503,7 +514,7 @@ fn ipopt_options(v: &toml::Value, file: &str) -> Result<Vec<(String, predgait_ip
                 return Err(format!("{file}: {key}: set it as ipopt.{k}"));
             }
             "hessian_approximation" => {
-                return Err(format!("{file}: {key}: predgait supplies no exact Hessian yet; IPOPT runs limited-memory"));
+                return Err(format!("{file}: {key}: set ipopt.hessian = \"exact\" or \"limited-memory\""));
             }
             "print_level" | "file_print_level" | "output_file" => {
                 return Err(format!("{file}: {key}: predgait prints its own progress; not settable"));
@@ -541,7 +552,14 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     };
     let out = PathBuf::from(args.option("out").ok_or("missing --out DIR")?);
     let mut s = SimulationSettings::default();
-    let mut ip = IpoptSettings { tol: 1e-4, constr_viol_tol: None, max_iter: 3000, mu_strategy: "adaptive".into(), options: Vec::new() };
+    let mut ip = IpoptSettings {
+        tol: 1e-4,
+        constr_viol_tol: None,
+        max_iter: 3000,
+        mu_strategy: "adaptive".into(),
+        options: Vec::new(),
+        exact_hessian: false,
+    };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
     }
@@ -751,6 +769,9 @@ fn solve_guess(
     std::fs::write(out.join("settings.toml"), settings_toml(s, ip, model_path, guess_arg)).map_err(|e| e.to_string())?;
     let t0 = Instant::now();
     let mut nlp = build_with_guess(model, s, guess)?;
+    if ip.exact_hessian {
+        nlp.enable_exact_hessian().map_err(|e| format!("ipopt.hessian = \"exact\": {e}"))?;
+    }
     if !quiet {
         eprintln!(
             "{} variables, {} constraints ({} mesh intervals, Radau 3); setup {:.1} s",

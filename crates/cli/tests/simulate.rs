@@ -301,11 +301,20 @@ fn ipopt_options_pass_through_and_are_checked() {
     let (code, err) = run("[ipopt.options]\nlimited_memory_max_history = 20\nbound_push = 0.001\nmu_oracle = \"loqo\"\n", "run");
     assert_eq!(code, 0, "{err}");
     let settings = std::fs::read_to_string(dir.join("run/settings.toml")).unwrap();
-    for line in ["[ipopt.options]", "limited_memory_max_history = 20", "bound_push = 0.001", "mu_oracle = \"loqo\""] {
+    for line in
+        ["[ipopt.options]", "limited_memory_max_history = 20", "bound_push = 0.001", "mu_oracle = \"loqo\"", "hessian = \"limited-memory\""]
+    {
         assert!(settings.contains(line), "settings.toml lacks '{line}':\n{settings}");
     }
+    // The exact Hessian runs through IPOPT (one iteration) and is written back.
+    let (code, err) = run("[ipopt]\nhessian = \"exact\"\n", "exact");
+    assert_eq!(code, 0, "{err}");
+    let settings = std::fs::read_to_string(dir.join("exact/settings.toml")).unwrap();
+    assert!(settings.contains("hessian = \"exact\""), "{settings}");
     for (text, expect) in [
         ("[ipopt.options]\nhessian_approximation = \"exact\"\n", "ipopt.options.hessian_approximation"),
+        ("[ipopt]\nhessian = \"bfgs\"\n", "ipopt.hessian"),
+        ("[ipopt]\nhessian = \"exact\"\n[weights]\nmetabolic_per_muscle = false\n", "metabolic_per_muscle"),
         ("[ipopt.options]\ntol = 1e-6\n", "set it as ipopt.tol"),
         ("[ipopt.options]\nno_such_option = 3\n", "no_such_option"),
         ("[ipopt.options]\nbound_push = [1]\n", "ipopt.options.bound_push"),

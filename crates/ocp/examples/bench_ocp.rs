@@ -28,10 +28,11 @@ struct Case {
 /// `-- jacobian`: time of one constraint-Jacobian evaluation (all
 /// collocation points, in parallel) with each color's pass evaluating only
 /// the parts it reaches, against every part in every pass (same run,
-/// alternating, median of 7).
+/// alternating, median of 7); and of one exact Hessian of the Lagrangian
+/// (median of 5).
 fn jacobian_table(root: &Path) {
     let mut table = String::from(
-        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio |\n|---|---:|---:|---:|---:|---:|\n",
+        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio | exact Hessian entries | exact Hessian (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let cases = [
         ("BCN_CP1, full cycle, 100 intervals", "../shared/models/cp/BCN_CP1_PredSim.osim", 100, false),
@@ -61,8 +62,24 @@ fn jacobian_table(root: &Path) {
             v[v.len() / 2]
         };
         let (full, masked) = (median(&mut times[0]), median(&mut times[1]));
-        table +=
-            &format!("| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} |\n", nlp.n_variables(), nlp.sparsity.n_colors, full / masked);
+        // The exact Hessian of the Lagrangian at the same point (unit multipliers).
+        nlp.enable_exact_hessian().unwrap();
+        let lambda = vec![1.0; nlp.n_constraints()];
+        let mut hv = vec![0.0; nlp.hessian_structure().unwrap().len()];
+        let mut ht = Vec::new();
+        for _ in 0..5 {
+            let t = std::time::Instant::now();
+            nlp.hessian_values(&x, 1.0, &lambda, &mut hv);
+            ht.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let hess = median(&mut ht);
+        table += &format!(
+            "| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} | {} | {hess:.1} |\n",
+            nlp.n_variables(),
+            nlp.sparsity.n_colors,
+            full / masked,
+            hv.len()
+        );
         eprintln!("{}", table.lines().last().unwrap());
     }
     println!("{table}");

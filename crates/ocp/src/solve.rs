@@ -22,6 +22,9 @@ pub struct ScaledNlp<'a> {
     rows: Vec<usize>,
     g_full: Vec<f64>,
     vals_full: Vec<f64>,
+    /// Exact-Hessian structure when the GaitNlp has it enabled.
+    hess_structure: Option<Vec<(usize, usize)>>,
+    lambda_full: Vec<f64>,
     /// Initial guess (unscaled).
     pub start: Vec<f64>,
 }
@@ -61,7 +64,20 @@ impl<'a> ScaledNlp<'a> {
         let entries: Vec<usize> = (0..full.len()).filter(|&k| free_row[full[k].0]).collect();
         let structure = entries.iter().map(|&k| (ipopt_row[full[k].0], full[k].1)).collect();
         let vals_full = vec![0.0; full.len()];
-        ScaledNlp { nlp, sg, x: vec![0.0; n], structure, entries, rows, g_full: vec![0.0; m], vals_full, start }
+        let hess_structure = nlp.hessian_structure();
+        ScaledNlp {
+            nlp,
+            sg,
+            x: vec![0.0; n],
+            structure,
+            entries,
+            rows,
+            g_full: vec![0.0; m],
+            vals_full,
+            hess_structure,
+            lambda_full: vec![0.0; m],
+            start,
+        }
     }
 
     /// GaitNlp rows left out as constant (see [`ScaledNlp`]).
@@ -170,6 +186,29 @@ impl Nlp for ScaledNlp<'_> {
         for (k, (&e, &(r, c))) in self.entries.iter().zip(&self.structure).enumerate() {
             vals[k] = self.vals_full[e] * self.nlp.scale[c] / self.sg[self.rows[r]];
         }
+        vals.iter().all(|v| v.is_finite())
+    }
+    fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
+        self.hess_structure.clone()
+    }
+    /// In IPOPT's variables y = x / s_x and rows g / s_g: H_y = S_x H_x S_x
+    /// with the unscaled multipliers λ_x = λ_y / s_g (left-out rows: 0).
+    fn hessian_values(&mut self, y: &[f64], obj_factor: f64, lambda: &[f64], vals: &mut [f64]) -> bool {
+        let Some(hs) = self.hess_structure.take() else { return false };
+        self.unscale(y);
+        self.lambda_full.iter_mut().for_each(|v| *v = 0.0);
+        for (k, &r) in self.rows.iter().enumerate() {
+            self.lambda_full[r] = lambda[k] / self.sg[r];
+        }
+        let x = std::mem::take(&mut self.x);
+        let lam = std::mem::take(&mut self.lambda_full);
+        self.nlp.hessian_values(&x, obj_factor, &lam, vals);
+        self.x = x;
+        self.lambda_full = lam;
+        for (v, &(r, c)) in vals.iter_mut().zip(&hs) {
+            *v *= self.nlp.scale[r] * self.nlp.scale[c];
+        }
+        self.hess_structure = Some(hs);
         vals.iter().all(|v| v.is_finite())
     }
 }

@@ -16,6 +16,8 @@
 //! Cost (seed eq. 1): (1/d) ∫ L dt with d = v t_f; with the Radau
 //! quadrature (h = t_f/N) this is Σ_k Σ_j B_j L(X_kj, U_kj) / (v N).
 
+mod hessian;
+
 use crate::collocation::Radau3;
 use crate::point::{PointDynamics, PointLayout, Workspace};
 use crate::sparsity::PointSparsity;
@@ -159,6 +161,8 @@ pub struct GaitNlp {
     pub eval_seconds: f64,
     /// Pelvis height of the initial guess (sets its bounds).
     pub pelvis_height: Option<f64>,
+    /// Exact-Hessian pattern ([`GaitNlp::enable_exact_hessian`]).
+    hessian: Option<hessian::HessianPattern>,
 }
 
 impl GaitNlp {
@@ -202,6 +206,7 @@ impl GaitNlp {
             point_jac: Vec::new(),
             eval_seconds: 0.0,
             pelvis_height: None,
+            hessian: None,
         };
         nlp.use_part_masks(true);
         let nnz = nlp.sparsity.nonzeros.len();

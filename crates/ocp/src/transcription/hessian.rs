@@ -1,0 +1,264 @@
+//! Exact Hessian of the Lagrangian σ∇²f + Σ λᵣ∇²gᵣ of the transcription.
+//!
+//! The point function is a sum of parts (the skeleton and each muscle, see
+//! [`PointDynamics::eval_parts`]) and so is the weighted sum of its outputs
+//! the Lagrangian needs: Φ = Σᵣ λᵣ outᵣ + σ c (k Σₘ Ėₘᵖ + c_T Σᵢ T_p,ᵢ²),
+//! the cost's metabolic term taken per muscle (PredSim's form). Each part's
+//! Hessian is computed exactly by forward-over-forward AD (hyper-dual
+//! numbers, `HyperDualSVec64<K, K>`) over its own inputs in chunks of K:
+//! a muscle's (a, F̃ᵀ, ȧ, dF̃ᵀ/dt and the q, q̇ it spans), the skeleton's
+//! q, q̇ with each other and with q̈ (it is linear in q̈ and in the
+//! actuator activations). The cost's quadratic terms in the inputs and the
+//! defects' t_f × rate products are added analytically; periodicity and
+//! the average speed are linear.
+
+use super::GaitNlp;
+use crate::point::{EvalMask, Workspace};
+use num_dual::{Derivative, HyperDualSVec64};
+use rayon::prelude::*;
+
+const K: usize = 8;
+type Hd = HyperDualSVec64<K, K>;
+
+/// One hyper-dual pass: the part it evaluates and the two input chunks
+/// seeded (ε₁ on `a`, ε₂ on `b`; `a == b` on diagonal blocks).
+#[derive(Debug, Clone)]
+struct Block {
+    mask: EvalMask,
+    a: Vec<usize>,
+    b: Vec<usize>,
+    diagonal: bool,
+}
+
+/// The Hessian's pattern: the passes per collocation point, the local
+/// input pairs they yield (in evaluation order), and where each lands.
+#[derive(Debug, Clone)]
+pub struct HessianPattern {
+    blocks: Vec<Block>,
+    /// Lower-triangle (row ≥ col) entries, duplicates merged.
+    pub structure: Vec<(usize, usize)>,
+    /// Per collocation point, the structure position of each local pair.
+    point_pos: Vec<Vec<usize>>,
+    /// Per collocation point: structure positions of the analytic
+    /// diagonal cost entries (local input, position).
+    diag_pos: Vec<Vec<(usize, usize)>>,
+    /// Per collocation point and state: positions of (t_f, rate variable)
+    /// and, with a decay term, (t_f, state).
+    defect_pos: Vec<Vec<(usize, Option<usize>)>>,
+}
+
+fn chunks(v: &[usize]) -> Vec<Vec<usize>> {
+    v.chunks(K).map(|c| c.to_vec()).collect()
+}
+
+impl GaitNlp {
+    /// Whether [`GaitNlp::hessian_values`] applies: the metabolic cost must
+    /// be PredSim's per-muscle form (separable over muscles).
+    pub fn exact_hessian_supported(&self) -> Result<(), String> {
+        if self.settings.weights.metabolic_per_muscle {
+            Ok(())
+        } else {
+            Err("the exact Hessian needs weights.metabolic_per_muscle = true (PredSim's per-muscle metabolic term)".into())
+        }
+    }
+
+    /// Build the Hessian pattern (once; needed before `hessian_values`).
+    pub fn enable_exact_hessian(&mut self) -> Result<(), String> {
+        self.exact_hessian_supported()?;
+        if self.hessian.is_some() {
+            return Ok(());
+        }
+        let l = self.layout;
+        let (nq, nm) = (l.nq, l.nm);
+        let mut blocks = Vec::new();
+        // Skeleton: q, q̇ with each other and with q̈.
+        let skel_mask = EvalMask { skeleton: true, muscles: vec![false; nm] };
+        let qqd: Vec<usize> = (0..nq).map(|i| l.q(i)).chain((0..nq).map(|i| l.qd(i))).collect();
+        let qdd: Vec<usize> = (0..nq).map(|i| l.qdd(i)).collect();
+        let (cq, cqdd) = (chunks(&qqd), chunks(&qdd));
+        for i in 0..cq.len() {
+            for j in i..cq.len() {
+                blocks.push(Block { mask: skel_mask.clone(), a: cq[i].clone(), b: cq[j].clone(), diagonal: i == j });
+            }
+            for d in &cqdd {
+                blocks.push(Block { mask: skel_mask.clone(), a: cq[i].clone(), b: d.clone(), diagonal: false });
+            }
+        }
+        // Muscles: their own inputs and the coordinates they span.
+        for m in 0..nm {
+            let mut mask = EvalMask { skeleton: false, muscles: vec![false; nm] };
+            mask.muscles[m] = true;
+            let span = &self.dynamics.surrogates.muscles[m].coordinate_indices;
+            let inputs: Vec<usize> = [l.a(m), l.ft(m), l.da(m), l.dft(m)]
+                .into_iter()
+                .chain(span.iter().map(|&c| l.q(c)))
+                .chain(span.iter().map(|&c| l.qd(c)))
+                .collect();
+            let cm = chunks(&inputs);
+            for i in 0..cm.len() {
+                for j in i..cm.len() {
+                    blocks.push(Block { mask: mask.clone(), a: cm[i].clone(), b: cm[j].clone(), diagonal: i == j });
+                }
+            }
+        }
+        let mut local = Vec::new();
+        for b in &blocks {
+            for (ia, &ja) in b.a.iter().enumerate() {
+                for (ib, &jb) in b.b.iter().enumerate() {
+                    if !b.diagonal || ia >= ib {
+                        local.push((ja, jb));
+                    }
+                }
+            }
+        }
+        // Global positions, duplicates merged.
+        let mut index = std::collections::HashMap::new();
+        let mut structure = Vec::new();
+        let mut pos_of = |r: usize, c: usize, structure: &mut Vec<(usize, usize)>| -> usize {
+            let key = (r.max(c), r.min(c));
+            *index.entry(key).or_insert_with(|| {
+                structure.push(key);
+                structure.len() - 1
+            })
+        };
+        let diag_inputs: Vec<usize> =
+            (0..nm).flat_map(|m| [l.a(m), l.da(m), l.dft(m)]).chain((0..nq).map(|i| l.qdd(i))).chain((0..l.na).map(|k| l.ea(k))).collect();
+        let tf = self.final_time();
+        let (mut point_pos, mut diag_pos, mut defect_pos) = (Vec::new(), Vec::new(), Vec::new());
+        for c in 0..self.n_collocation() {
+            point_pos.push(local.iter().map(|&(a, b)| pos_of(self.input_var(c, a), self.input_var(c, b), &mut structure)).collect());
+            diag_pos.push(diag_inputs.iter().map(|&j| (j, pos_of(self.input_var(c, j), self.input_var(c, j), &mut structure))).collect());
+            defect_pos.push(
+                (0..l.n_states())
+                    .map(|i| {
+                        let (var, _) = self.defect_rhs_variable(c, i);
+                        let p = pos_of(tf, var, &mut structure);
+                        let e = self.defect_rhs_extra(c, i).map(|_| pos_of(tf, self.state(c + 1, i), &mut structure));
+                        (p, e)
+                    })
+                    .collect(),
+            );
+        }
+        self.hessian = Some(HessianPattern { blocks, structure, point_pos, diag_pos, defect_pos });
+        Ok(())
+    }
+
+    /// Lower-triangle structure of the exact Hessian (after
+    /// [`GaitNlp::enable_exact_hessian`]).
+    pub fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
+        self.hessian.as_ref().map(|h| h.structure.clone())
+    }
+
+    /// Values of σ∇²f + Σ λᵣ∇²gᵣ at unscaled x with unscaled multipliers
+    /// `lambda` (one per constraint row), in the order of the structure.
+    pub fn hessian_values(&mut self, x: &[f64], obj_factor: f64, lambda: &[f64], vals: &mut [f64]) {
+        let t0 = std::time::Instant::now();
+        let hp = self.hessian.take().expect("enable_exact_hessian first");
+        vals.iter_mut().for_each(|v| *v = 0.0);
+        let l = self.layout;
+        let (nq, nm, nc) = (l.nq, l.nm, l.n_constraints());
+        let w = self.settings.weights.clone();
+        let n = self.settings.mesh_intervals as f64;
+        let scale = 1.0 / (self.settings.speed * n);
+        let mass = self.dynamics.model.mass();
+        let k_met = w.s1 * w.metabolic / (nm.max(1) as f64 * mass);
+        let c_tp = w.s4 * w.passive_torque / nq as f64;
+        let p_met = w.metabolic_exponent;
+        let inputs = self.all_point_inputs(x);
+        let dynamics = &self.dynamics;
+        let rows: Vec<usize> = (0..self.n_collocation()).map(|c| self.row_point(c)).collect();
+        let b_weights = self.radau.b;
+        let per_point: Vec<Vec<f64>> = inputs
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || (Workspace::<Hd>::new(&dynamics.model), vec![Hd::from_re(0.0); l.n_outputs()], vec![Hd::from_re(0.0); l.n_inputs()]),
+                |(ws, out, xh), (c, inp)| {
+                    let lam = &lambda[rows[c]..rows[c] + nc];
+                    let cf = obj_factor * b_weights[c % 3] * scale;
+                    let mut values = Vec::new();
+                    for b in &hp.blocks {
+                        for (v, &xi) in xh.iter_mut().zip(inp) {
+                            *v = Hd::from_re(xi);
+                        }
+                        for (i, &j) in b.a.iter().enumerate() {
+                            xh[j].eps1 = Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
+                        }
+                        for (i, &j) in b.b.iter().enumerate() {
+                            xh[j].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
+                        }
+                        dynamics.eval_parts(xh, out, ws, Some(&b.mask));
+                        let mut phi = Hd::from_re(0.0);
+                        for (r, &lr) in lam.iter().enumerate() {
+                            if lr != 0.0 {
+                                phi += out[r] * lr;
+                            }
+                        }
+                        if cf != 0.0 {
+                            let mut cost = Hd::from_re(0.0);
+                            for m in 0..nm {
+                                if b.mask.muscles[m] {
+                                    cost += num_dual::DualNum::powi(&out[l.out_edot(m)], p_met) * k_met;
+                                }
+                            }
+                            if b.mask.skeleton {
+                                for i in 0..nq {
+                                    let t = out[l.out_tp(i)];
+                                    cost += t * t * c_tp;
+                                }
+                            }
+                            phi += cost * cf;
+                        }
+                        let h = phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>);
+                        for ia in 0..b.a.len() {
+                            for ib in 0..b.b.len() {
+                                if !b.diagonal || ia >= ib {
+                                    values.push(h[(ia, ib)]);
+                                }
+                            }
+                        }
+                    }
+                    values
+                },
+            )
+            .collect();
+        for (c, v) in per_point.iter().enumerate() {
+            for (&p, &h) in hp.point_pos[c].iter().zip(v) {
+                vals[p] += h;
+            }
+        }
+        // Quadratic cost terms in the inputs (see `integrand`).
+        let (sa, sf) = (super::ACTIVATION_RATE_SCALE, super::TENDON_FORCE_RATE_SCALE);
+        let (nmf, nqf, naf) = (nm as f64, nq as f64, l.na.max(1) as f64);
+        for c in 0..self.n_collocation() {
+            let cf = obj_factor * self.radau.b[c % 3] * scale;
+            for &(j, p) in &hp.diag_pos[c] {
+                let d = if j >= l.qdd(0) && j < l.qdd(0) + nq {
+                    let s = self.acceleration_scale(j - l.qdd(0));
+                    2.0 * w.joint_acceleration / (s * s * nqf)
+                } else if j >= l.ea(0) && j < l.ea(0) + l.na {
+                    2.0 * w.actuator_excitation / naf
+                } else if j >= l.da(0) && j < l.da(0) + nm {
+                    2.0 * w.slack / (sa * sa * nmf)
+                } else if j >= l.dft(0) && j < l.dft(0) + nm {
+                    2.0 * w.slack / (sf * sf * nmf)
+                } else {
+                    2.0 * w.activation / nmf
+                };
+                vals[p] += cf * d;
+            }
+            // Defects Σ C x − (t_f/N)(coef·x_rate − decay·x_state).
+            let d0 = self.row_defect(c);
+            for (i, &(p, e)) in hp.defect_pos[c].iter().enumerate() {
+                let lam = lambda[d0 + i];
+                let (_, coef) = self.defect_rhs_variable(c, i);
+                vals[p] -= lam * coef / n;
+                if let (Some(pe), Some(decay)) = (e, self.defect_rhs_extra(c, i)) {
+                    vals[pe] += lam * decay / n;
+                }
+            }
+        }
+        self.hessian = Some(hp);
+        self.eval_seconds += t0.elapsed().as_secs_f64();
+    }
+}

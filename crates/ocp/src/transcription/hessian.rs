@@ -7,14 +7,16 @@
 //! Hessian is computed exactly by forward-over-forward AD (hyper-dual
 //! numbers, `HyperDualSVec64<K, K>`) over its own inputs in chunks of K:
 //! a muscle's (a, F̃ᵀ, ȧ, dF̃ᵀ/dt and the q, q̇ it spans), the skeleton's
-//! q, q̇ with each other and with q̈ (it is linear in q̈ and in the
-//! actuator activations). The cost's quadratic terms in the inputs and the
-//! defects' t_f × rate products are added analytically; periodicity and
-//! the average speed are linear.
+//! q, q̇ with each other. The skeleton is affine in q̈ (and linear in the
+//! actuator activations): with M(q) the symmetric mass matrix,
+//! ∂²(λᵀτ)/∂q ∂q̈ = ∂(M(q) λ)/∂q, and M(q) λ = τ(q, q̇, λ) − τ(q, q̇, 0), so
+//! that block takes first-order dual passes only (one per coordinate). The
+//! cost's quadratic terms in the inputs and the defects' t_f × rate products
+//! are added analytically; periodicity and the average speed are linear.
 
 use super::GaitNlp;
 use crate::point::{EvalMask, Workspace};
-use num_dual::{Derivative, HyperDualSVec64};
+use num_dual::{Derivative, Dual64, HyperDualSVec64};
 use rayon::prelude::*;
 
 const K: usize = 8;
@@ -39,6 +41,8 @@ pub struct HessianPattern {
     pub structure: Vec<(usize, usize)>,
     /// Per collocation point, the structure position of each local pair.
     point_pos: Vec<Vec<usize>>,
+    /// Per collocation point, position of (q_k, q̈_j) at k · nq + j.
+    qqdd_pos: Vec<Vec<usize>>,
     /// Per collocation point: structure positions of the analytic
     /// diagonal cost entries (local input, position).
     diag_pos: Vec<Vec<(usize, usize)>>,
@@ -74,14 +78,10 @@ impl GaitNlp {
         // Skeleton: q, q̇ with each other and with q̈.
         let skel_mask = EvalMask { skeleton: true, muscles: vec![false; nm] };
         let qqd: Vec<usize> = (0..nq).map(|i| l.q(i)).chain((0..nq).map(|i| l.qd(i))).collect();
-        let qdd: Vec<usize> = (0..nq).map(|i| l.qdd(i)).collect();
-        let (cq, cqdd) = (chunks(&qqd), chunks(&qdd));
+        let cq = chunks(&qqd);
         for i in 0..cq.len() {
             for j in i..cq.len() {
                 blocks.push(Block { mask: skel_mask.clone(), a: cq[i].clone(), b: cq[j].clone(), diagonal: i == j });
-            }
-            for d in &cqdd {
-                blocks.push(Block { mask: skel_mask.clone(), a: cq[i].clone(), b: d.clone(), diagonal: false });
             }
         }
         // Muscles: their own inputs and the coordinates they span.
@@ -124,9 +124,12 @@ impl GaitNlp {
         let diag_inputs: Vec<usize> =
             (0..nm).flat_map(|m| [l.a(m), l.da(m), l.dft(m)]).chain((0..nq).map(|i| l.qdd(i))).chain((0..l.na).map(|k| l.ea(k))).collect();
         let tf = self.final_time();
-        let (mut point_pos, mut diag_pos, mut defect_pos) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut point_pos, mut diag_pos, mut defect_pos, mut qqdd_pos) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for c in 0..self.n_collocation() {
             point_pos.push(local.iter().map(|&(a, b)| pos_of(self.input_var(c, a), self.input_var(c, b), &mut structure)).collect());
+            qqdd_pos.push(
+                (0..nq * nq).map(|kj| pos_of(self.input_var(c, l.q(kj / nq)), self.input_var(c, l.qdd(kj % nq)), &mut structure)).collect(),
+            );
             diag_pos.push(diag_inputs.iter().map(|&j| (j, pos_of(self.input_var(c, j), self.input_var(c, j), &mut structure))).collect());
             defect_pos.push(
                 (0..l.n_states())
@@ -139,7 +142,7 @@ impl GaitNlp {
                     .collect(),
             );
         }
-        self.hessian = Some(HessianPattern { blocks, structure, point_pos, diag_pos, defect_pos });
+        self.hessian = Some(HessianPattern { blocks, structure, point_pos, qqdd_pos, diag_pos, defect_pos });
         Ok(())
     }
 
@@ -172,8 +175,17 @@ impl GaitNlp {
             .par_iter()
             .enumerate()
             .map_init(
-                || (Workspace::<Hd>::new(&dynamics.model), vec![Hd::from_re(0.0); l.n_outputs()], vec![Hd::from_re(0.0); l.n_inputs()]),
-                |(ws, out, xh), (c, inp)| {
+                || {
+                    (
+                        Workspace::<Hd>::new(&dynamics.model),
+                        vec![Hd::from_re(0.0); l.n_outputs()],
+                        vec![Hd::from_re(0.0); l.n_inputs()],
+                        Workspace::<Dual64>::new(&dynamics.model),
+                        [vec![Dual64::from(0.0); l.n_outputs()], vec![Dual64::from(0.0); l.n_outputs()]],
+                        vec![Dual64::from(0.0); l.n_inputs()],
+                    )
+                },
+                |(ws, out, xh, wsd, outd, xd), (c, inp)| {
                     let lam = &lambda[rows[c]..rows[c] + nc];
                     let cf = obj_factor * b_weights[c % 3] * scale;
                     let mut values = Vec::new();
@@ -218,12 +230,34 @@ impl GaitNlp {
                             }
                         }
                     }
+                    // (q_k, q̈_j): ∂/∂q_k of (M(q) λ_dyn)_j = out_dyn_j(q, q̇, λ_dyn) − out_dyn_j(q, q̇, 0)
+                    // (out_dyn = τ / scale, so λ_dyn applies to out_dyn as it is).
+                    let skel = EvalMask { skeleton: true, muscles: vec![false; nm] };
+                    for k in 0..nq {
+                        for (side, o) in outd.iter_mut().enumerate() {
+                            for (j, (v, &xi)) in xd.iter_mut().zip(inp).enumerate() {
+                                *v = Dual64::from(xi);
+                                if j >= l.qdd(0) && j < l.qdd(0) + nq {
+                                    *v = Dual64::from(if side == 0 { lam[l.out_dyn(j - l.qdd(0))] } else { 0.0 });
+                                }
+                            }
+                            xd[l.q(k)].eps = 1.0;
+                            dynamics.eval_parts(xd, o, wsd, Some(&skel));
+                        }
+                        for j in 0..nq {
+                            values.push(outd[0][l.out_dyn(j)].eps - outd[1][l.out_dyn(j)].eps);
+                        }
+                    }
                     values
                 },
             )
             .collect();
         for (c, v) in per_point.iter().enumerate() {
-            for (&p, &h) in hp.point_pos[c].iter().zip(v) {
+            let (pairs, cross) = v.split_at(hp.point_pos[c].len());
+            for (&p, &h) in hp.point_pos[c].iter().zip(pairs) {
+                vals[p] += h;
+            }
+            for (&p, &h) in hp.qqdd_pos[c].iter().zip(cross) {
                 vals[p] += h;
             }
         }

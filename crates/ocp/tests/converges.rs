@@ -21,7 +21,7 @@ fn shared(rel: &str) -> Option<PathBuf> {
     }
 }
 
-fn solve_bcn(half_cycle: bool, mesh: usize) {
+fn solve_bcn(half_cycle: bool, mesh: usize, exact_hessian: bool) {
     let (Some(model), Some(motion)) = (shared("models/cp/BCN_CP1_PredSim.osim"), shared("data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot"))
     else {
         return;
@@ -35,17 +35,21 @@ fn solve_bcn(half_cycle: bool, mesh: usize) {
         ..Default::default()
     };
     let guess = Guess::Motion(predgait_osim::read_storage(&motion).unwrap(), motion.display().to_string());
-    solve_and_check(&model, &s, &guess, 1500, !half_cycle);
+    solve_and_check(&model, &s, &guess, 1500, !half_cycle && !exact_hessian, exact_hessian);
 }
 
 /// Solve to "Optimal Solution Found" within `max_iter` iterations and check
 /// the returned point independently; `again`: a second solve of the same
-/// problem takes the same path bit for bit.
-fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Guess, max_iter: i32, again: bool) {
+/// problem takes the same path bit for bit; `exact_hessian`: IPOPT gets the
+/// exact Hessian of the Lagrangian instead of its limited-memory one.
+fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Guess, max_iter: i32, again: bool, exact_hessian: bool) {
     let half_cycle = s.half_cycle;
     let mesh = s.mesh_intervals;
     let model = predgait_model::load_model(model).unwrap();
     let mut nlp = build_with_guess(model, s, guess).unwrap();
+    if exact_hessian {
+        nlp.enable_exact_hessian().unwrap();
+    }
     // PredSim's constraint-violation tolerance (S.solver.constr_viol_tol_ipopt
     // = 6), so that IPOPT guarantees the 1e-6 checked below at the point it
     // tested; honor_original_bounds = no returns that point (IPOPT would
@@ -119,15 +123,21 @@ fn default_model_half_cycle_converges() {
         contact: ContactOverride { stiffness: Some(2.6e6), viscous_friction: Some(0.5), ..Default::default() },
         ..Default::default()
     };
-    solve_and_check(&model, &s, &Guess::QuasiRandom, 1500, false);
+    solve_and_check(&model, &s, &Guess::QuasiRandom, 1500, false, false);
 }
 
 #[test]
 fn bcn_cp1_full_cycle_converges() {
-    solve_bcn(false, 10);
+    solve_bcn(false, 10, false);
 }
 
 #[test]
 fn bcn_cp1_half_cycle_with_symmetry_converges() {
-    solve_bcn(true, 10);
+    solve_bcn(true, 10, false);
+}
+
+/// The exact Hessian through IPOPT (examples/predsim-cp-2d.toml's choice).
+#[test]
+fn bcn_cp1_full_cycle_converges_with_the_exact_hessian() {
+    solve_bcn(false, 10, true);
 }

@@ -21,6 +21,8 @@ struct IpoptSettings {
     /// Exact Hessian of the Lagrangian (true) or IPOPT's limited-memory
     /// approximation (false, the default as in PredSim).
     exact_hessian: bool,
+    /// Write IPOPT's own log (print level 5) to DIR/ipopt.log.
+    log: bool,
 }
 
 fn num(v: &toml::Value, key: &str, file: &str) -> Result<f64, String> {
@@ -183,6 +185,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 }
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
                 ("ipopt", "options") => ip.options = ipopt_options(v, &file)?,
+                ("ipopt", "log") => ip.log = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?,
                 ("ipopt", "hessian") => {
                     ip.exact_hessian = match v.as_str() {
                         Some("exact") => true,
@@ -487,6 +490,9 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         out += &format!("constr_viol_tol = {t}\n");
     }
     out += &format!("hessian = \"{}\"\n", if ip.exact_hessian { "exact" } else { "limited-memory" });
+    if ip.log {
+        out += "log = true\n";
+    }
     if !ip.options.is_empty() {
         out += "\n[ipopt.options]\n";
         for (k, v) in &ip.options {
@@ -559,6 +565,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         mu_strategy: "adaptive".into(),
         options: Vec::new(),
         exact_hessian: false,
+        log: false,
     };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
@@ -788,6 +795,9 @@ fn solve_guess(
         opts.extra.push(("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(t)));
     }
     opts.extra.extend(ip.options.iter().cloned());
+    if ip.log {
+        opts.output_file = Some(predgait_ipopt::OutputFile { path: out.join("ipopt.log"), print_level: 5 });
+    }
     let start = nlp.guess.clone();
     let r = predgait_ocp::solve::solve(&mut nlp, start, &opts, |it| {
         if !quiet && (it.iter % 10 == 0) {

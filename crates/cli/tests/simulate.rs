@@ -307,10 +307,19 @@ fn ipopt_options_pass_through_and_are_checked() {
         assert!(settings.contains(line), "settings.toml lacks '{line}':\n{settings}");
     }
     // The exact Hessian runs through IPOPT (one iteration) and is written back.
-    let (code, err) = run("[ipopt]\nhessian = \"exact\"\n", "exact");
+    let (code, err) = run("[ipopt]\nhessian = \"exact\"\nlog = true\n", "exact");
     assert_eq!(code, 0, "{err}");
     let settings = std::fs::read_to_string(dir.join("exact/settings.toml")).unwrap();
-    assert!(settings.contains("hessian = \"exact\""), "{settings}");
+    assert!(settings.contains("hessian = \"exact\"") && settings.contains("log = true"), "{settings}");
+    // IPOPT's own log, with the exact Hessian's nonzeros.
+    let log = std::fs::read_to_string(dir.join("exact/ipopt.log")).unwrap();
+    let nnz: usize = log
+        .lines()
+        .find(|l| l.starts_with("Number of nonzeros in Lagrangian Hessian"))
+        .and_then(|l| l.rsplit(':').next())
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no Hessian line in ipopt.log:\n{log}"));
+    assert!(nnz > 0, "{log}");
     for (text, expect) in [
         ("[ipopt.options]\nhessian_approximation = \"exact\"\n", "ipopt.options.hessian_approximation"),
         ("[ipopt]\nhessian = \"bfgs\"\n", "ipopt.hessian"),

@@ -140,20 +140,16 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("simulation", "guess_final_time") => s.guess_final_time = Some(num(v, &k, &file)?),
                 ("simulation", "specific_tension") => s.specific_tension = num(v, &k, &file)?,
                 ("simulation", "specific_tensions") => {
-                    let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\", \"none\" or a CSV file"))?;
-                    s.specific_tensions = match name {
-                        "predsim" => predgait_ocp::specific_tension::predsim_specific_tensions(),
-                        "none" => Vec::new(),
-                        _ => read_table_file(path, name, &k, predgait_ocp::specific_tension::read_specific_tensions_csv)?,
-                    }
+                    s.specific_tensions =
+                        muscle_table(v, path, &k, &file, predgait_ocp::specific_tension::predsim_specific_tensions, |t, f| {
+                            predgait_ocp::specific_tension::read_specific_tensions_csv(t, f)
+                        })?
                 }
                 ("simulation", "slow_twitch_ratios") => {
-                    let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\", \"none\" or a CSV file"))?;
-                    s.slow_twitch_ratios = match name {
-                        "predsim" => predgait_ocp::slow_twitch::predsim_slow_twitch_ratios(),
-                        "none" => Vec::new(),
-                        _ => read_table_file(path, name, &k, predgait_ocp::slow_twitch::read_slow_twitch_csv)?,
-                    }
+                    s.slow_twitch_ratios =
+                        muscle_table(v, path, &k, &file, predgait_ocp::slow_twitch::predsim_slow_twitch_ratios, |t, f| {
+                            predgait_ocp::slow_twitch::read_slow_twitch_csv(t, f)
+                        })?
                 }
                 ("simulation", "tendon_stiffness_scale") => {
                     let t = v.as_table().ok_or_else(|| format!("{file}: {k}: expected a table of muscle-name prefix = factor"))?;
@@ -201,19 +197,8 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
         }
     }
     predgait_ocp::bounds::merge(&mut s.coordinate_bounds, &bound_overrides);
-    for (m, v) in tension_overrides {
-        let pa = v * 1e6;
-        match s.specific_tensions.iter_mut().find(|r| r.0 == m) {
-            Some(r) => r.1 = pa,
-            None => s.specific_tensions.push((m, pa)),
-        }
-    }
-    for (m, r) in twitch_overrides {
-        match s.slow_twitch_ratios.iter_mut().find(|row| row.0 == m) {
-            Some(row) => row.1 = r,
-            None => s.slow_twitch_ratios.push((m, r)),
-        }
-    }
+    override_rows(&mut s.specific_tensions, tension_overrides.into_iter().map(|(m, v)| (m, v * 1e6)));
+    override_rows(&mut s.slow_twitch_ratios, twitch_overrides);
     // Distances given for a reference height scale with the body height.
     s.distance_constraints = Vec::new();
     for (i, (mut d, reference)) in distances.into_iter().enumerate() {
@@ -235,6 +220,34 @@ fn read_table_file<T>(config: &Path, name: &str, key: &str, parse: impl Fn(&str,
     let csv = config.parent().unwrap_or(Path::new(".")).join(name);
     let text = std::fs::read_to_string(&csv).map_err(|e| format!("{}: {key}: {}: {e}", config.display(), csv.display()))?;
     parse(&text, &csv.display().to_string())
+}
+
+/// A per-muscle table named in SIM.toml: "predsim" (PredSim's), "none", or
+/// a CSV file beside the config read by `csv`.
+fn muscle_table(
+    v: &toml::Value,
+    config: &Path,
+    key: &str,
+    file: &str,
+    predsim: fn() -> Vec<(String, f64)>,
+    csv: impl Fn(&str, &str) -> Result<Vec<(String, f64)>, String>,
+) -> Result<Vec<(String, f64)>, String> {
+    let name = v.as_str().ok_or_else(|| format!("{file}: {key}: expected \"predsim\", \"none\" or a CSV file"))?;
+    match name {
+        "predsim" => Ok(predsim()),
+        "none" => Ok(Vec::new()),
+        _ => read_table_file(config, name, key, csv),
+    }
+}
+
+/// Replace or add per-muscle rows.
+fn override_rows(rows: &mut Vec<(String, f64)>, overrides: impl IntoIterator<Item = (String, f64)>) {
+    for (m, v) in overrides {
+        match rows.iter_mut().find(|r| r.0 == m) {
+            Some(r) => r.1 = v,
+            None => rows.push((m, v)),
+        }
+    }
 }
 
 /// A table of name = number (coordinate_damping, coordinate_stiffness).

@@ -1,5 +1,6 @@
 //! The transcription's exact sparse Jacobian and objective gradient equal
 //! central finite differences on a small mesh of the default model.
+mod common;
 use predgait_ocp::setup::{build, DistanceSpec, SimulationSettings};
 use std::path::PathBuf;
 
@@ -79,16 +80,7 @@ fn check_with(path: &std::path::Path, settings: SimulationSettings) {
     let n = nlp.n_variables();
     let m = nlp.n_constraints();
     // A non-trivial point: the guess perturbed inside the bounds.
-    let (lo, hi) = nlp.variable_bounds();
-    let x: Vec<f64> = nlp
-        .guess
-        .iter()
-        .enumerate()
-        .map(|(i, &g)| {
-            let w = (hi[i] - lo[i]).min(2.0);
-            (g + 0.05 * w * ((i as f64 * 0.77).sin())).clamp(lo[i], hi[i])
-        })
-        .collect();
+    let x = common::perturbed_guess(&nlp);
     let structure = nlp.jacobian_structure();
     let mut vals = vec![0.0; structure.len()];
     nlp.jacobian_values(&x, &mut vals);

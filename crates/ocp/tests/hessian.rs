@@ -1,6 +1,7 @@
 //! The exact Hessian of the Lagrangian σ∇²f + Σ λᵣ∇²gᵣ equals central
 //! finite differences of the exact Lagrangian gradient σ∇f + Jᵀλ, and its
 //! pattern holds every nonzero (a missing entry shows as a mismatch).
+mod common;
 use predgait_ocp::setup::{build, DistanceSpec, SimulationSettings};
 use std::path::PathBuf;
 
@@ -75,15 +76,7 @@ fn check(path: &std::path::Path, settings: SimulationSettings) {
     nlp.enable_exact_hessian().unwrap();
     let (n, m) = (nlp.n_variables(), nlp.n_constraints());
     let (lo, hi) = nlp.variable_bounds();
-    let x: Vec<f64> = nlp
-        .guess
-        .iter()
-        .enumerate()
-        .map(|(i, &g)| {
-            let w = (hi[i] - lo[i]).min(2.0);
-            (g + 0.05 * w * ((i as f64 * 0.77).sin())).clamp(lo[i], hi[i])
-        })
-        .collect();
+    let x = common::perturbed_guess(&nlp);
     // Multipliers of both signs and varied size on every row.
     let lambda: Vec<f64> = (0..m).map(|r| ((r as f64 * 1.37).sin() + 0.3) * (1.0 + (r % 7) as f64)).collect();
     let sigma = 0.7;

@@ -1,7 +1,7 @@
 //! The transcription's exact sparse Jacobian and objective gradient equal
 //! central finite differences on a small mesh of the default model.
 mod common;
-use predgait_ocp::setup::{build, DistanceSpec, SimulationSettings};
+use predgait_ocp::setup::{build, SimulationSettings};
 use std::path::PathBuf;
 
 #[test]
@@ -24,14 +24,7 @@ fn jacobian_and_gradient_match_finite_differences_bcn_cp1() {
 #[test]
 fn jacobian_matches_finite_differences_half_cycle_with_distance_constraint() {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
-    let distance = DistanceSpec {
-        body_a: "calcn_r".into(),
-        point_a: [0.05, 0.0, 0.0],
-        body_b: "calcn_l".into(),
-        point_b: [0.0; 3],
-        min: 0.09,
-        max: 2.0,
-    };
+    let distance = common::feet_apart();
     check_with(&p, SimulationSettings { half_cycle: true, distance_constraints: vec![distance], ..settings() });
 }
 

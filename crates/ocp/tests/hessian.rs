@@ -2,7 +2,7 @@
 //! finite differences of the exact Lagrangian gradient σ∇f + Jᵀλ, and its
 //! pattern holds every nonzero (a missing entry shows as a mismatch).
 mod common;
-use predgait_ocp::setup::{build, DistanceSpec, SimulationSettings};
+use predgait_ocp::setup::{build, SimulationSettings};
 use std::path::PathBuf;
 
 fn registry(name: &str) -> PathBuf {
@@ -18,14 +18,7 @@ fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
 /// symmetry, and an actuator-free model's cost terms.
 #[test]
 fn hessian_matches_finite_differences_half_cycle_distance_springs() {
-    let distance = DistanceSpec {
-        body_a: "calcn_r".into(),
-        point_a: [0.05, 0.0, 0.0],
-        body_b: "calcn_l".into(),
-        point_b: [0.0; 3],
-        min: 0.09,
-        max: 2.0,
-    };
+    let distance = common::feet_apart();
     check(
         &registry("gait9dof18musc.osim"),
         SimulationSettings {

@@ -1,4 +1,5 @@
 //! Helpers shared by the transcription's derivative tests.
+use predgait_ocp::setup::DistanceSpec;
 use predgait_ocp::transcription::GaitNlp;
 
 /// A non-trivial point: the guess perturbed inside the bounds.
@@ -12,4 +13,10 @@ pub fn perturbed_guess(nlp: &GaitNlp) -> Vec<f64> {
             (g + 0.05 * w * ((i as f64 * 0.77).sin())).clamp(lo[i], hi[i])
         })
         .collect()
+}
+
+/// A distance constraint between the feet (0.09–2 m in the transverse
+/// plane, one point off the body origin), which adds its own derivative entries.
+pub fn feet_apart() -> DistanceSpec {
+    DistanceSpec { body_a: "calcn_r".into(), point_a: [0.05, 0.0, 0.0], body_b: "calcn_l".into(), point_b: [0.0; 3], min: 0.09, max: 2.0 }
 }

@@ -15,6 +15,12 @@ fn simulate(args: &[&str]) -> (i32, String) {
     (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into())
 }
 
+/// Write `text` as the SIM.toml `cfg` and run one iteration on 4 intervals into `out`.
+fn simulate_config(cfg: &std::path::Path, text: &str, out: &std::path::Path) -> (i32, String) {
+    std::fs::write(cfg, text).unwrap();
+    simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "1", "--quiet", "--out", out.to_str().unwrap()])
+}
+
 fn check_outputs(dir: &std::path::Path, n_mesh: usize) {
     let s: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     for key in [
@@ -260,18 +266,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         ("[simulation]\nslow_twitch_ratios = \"nofile.csv\"\n", "nofile.csv"),
         ("[[distance]]\nbody_a = \"calcn_r\"\nbody_b = \"calcn_l\"\nmin = 0.09\nmax = 2.0\nreference_height = 1.8\n", "body_height"),
     ] {
-        std::fs::write(&cfg, text).unwrap();
-        let (code, err) = simulate(&[
-            "--config",
-            cfg.to_str().unwrap(),
-            "--mesh",
-            "4",
-            "--max-iter",
-            "1",
-            "--quiet",
-            "--out",
-            dir.join("bad").to_str().unwrap(),
-        ]);
+        let (code, err) = simulate_config(&cfg, text, &dir.join("bad"));
         assert_eq!(code, 2, "{text}: {err}");
         assert!(err.contains(expect), "{text}: {err}");
     }
@@ -284,20 +279,7 @@ fn ipopt_options_pass_through_and_are_checked() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = dir.join("sim.toml");
-    let run = |text: &str, out: &str| {
-        std::fs::write(&cfg, text).unwrap();
-        simulate(&[
-            "--config",
-            cfg.to_str().unwrap(),
-            "--mesh",
-            "4",
-            "--max-iter",
-            "1",
-            "--quiet",
-            "--out",
-            dir.join(out).to_str().unwrap(),
-        ])
-    };
+    let run = |text: &str, out: &str| simulate_config(&cfg, text, &dir.join(out));
     let (code, err) = run("[ipopt.options]\nlimited_memory_max_history = 20\nbound_push = 0.001\nmu_oracle = \"loqo\"\n", "run");
     assert_eq!(code, 0, "{err}");
     let settings = std::fs::read_to_string(dir.join("run/settings.toml")).unwrap();

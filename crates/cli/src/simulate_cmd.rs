@@ -112,13 +112,8 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("simulation", "joint_damping") => s.joint_damping = num(v, &k, &file)?,
                 ("simulation", "coordinate_damping") => s.coordinate_damping = name_values(v, &k, &file)?,
                 ("simulation", "coordinate_stiffness") => s.coordinate_stiffness = name_values(v, &k, &file)?,
-                ("simulation", "remove_muscles") => {
-                    let a = v.as_array().ok_or_else(|| format!("{file}: {k}: expected a list of muscle names"))?;
-                    s.removed_muscles = a
-                        .iter()
-                        .map(|m| m.as_str().map(str::to_string).ok_or_else(|| format!("{file}: {k}: expected muscle names, found {m}")))
-                        .collect::<Result<_, _>>()?;
-                }
+                ("simulation", "remove_muscles") => s.removed_muscles = names(v, "muscle", &k, &file)?,
+                ("simulation", "arm_base_joints") => s.arm_base_joints = Some(names(v, "joint", &k, &file)?),
                 ("simulation", "coordinate_bounds") => {
                     let name = v.as_str().ok_or_else(|| format!("{file}: {k}: expected \"predsim\", \"model\" or a CSV file"))?;
                     s.coordinate_bounds = match CoordinateBoundsSource::parse(name) {
@@ -248,6 +243,12 @@ fn override_rows(rows: &mut Vec<(String, f64)>, overrides: impl IntoIterator<Ite
             None => rows.push((m, v)),
         }
     }
+}
+
+/// A list of names (remove_muscles: muscle names; arm_base_joints: joint names).
+fn names(v: &toml::Value, what: &str, key: &str, file: &str) -> Result<Vec<String>, String> {
+    let a = v.as_array().ok_or_else(|| format!("{file}: {key}: expected a list of {what} names"))?;
+    a.iter().map(|m| m.as_str().map(str::to_string).ok_or_else(|| format!("{file}: {key}: expected {what} names, found {m}"))).collect()
 }
 
 /// A table of name = number (coordinate_damping, coordinate_stiffness).
@@ -431,8 +432,12 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if !s.coordinate_stiffness.is_empty() {
         out += &format!("coordinate_stiffness = {{ {} }}\n", table(&s.coordinate_stiffness));
     }
+    let quoted = |v: &[String]| v.iter().map(|m| format!("\"{m}\"")).collect::<Vec<_>>().join(", ");
     if !s.removed_muscles.is_empty() {
-        out += &format!("remove_muscles = [{}]\n", s.removed_muscles.iter().map(|m| format!("\"{m}\"")).collect::<Vec<_>>().join(", "));
+        out += &format!("remove_muscles = [{}]\n", quoted(&s.removed_muscles));
+    }
+    if let Some(j) = &s.arm_base_joints {
+        out += &format!("arm_base_joints = [{}]\n", quoted(j));
     }
     // The resolved tables, so that a re-run needs no other file.
     out += "coordinate_bounds = \"model\"\n";

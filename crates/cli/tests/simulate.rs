@@ -210,6 +210,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         &cfg,
         "[simulation]\ncoordinate_bounds = \"bounds.csv\"\ncoordinate_stiffness = { ankle_angle = 25.0 }\n\
          coordinate_damping = { ankle_angle = 2.0 }\nremove_muscles = [\"bifemsh\"]\nbody_height = 1.5\n\
+         arm_base_joints = [\"hip\"]\n\
          specific_tensions = \"predsim\"\n[specific_tensions]\nsoleus_r = 0.8\n\
          [slow_twitch_ratios]\ntib_ant_l = 0.65\n\
          [coordinate_bounds.hip_flexion_r]\nqdot = [-15.0, 15.0]\n\
@@ -226,6 +227,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         "coordinate_stiffness = { ankle_angle = 25 }",
         "coordinate_damping = { ankle_angle = 2 }",
         "remove_muscles = [\"bifemsh\"]",
+        "arm_base_joints = [\"hip\"]",
         "knee_angle = { q = [-2, 0.1], qdot = [-20, 20], qddot = [-300, 300] }",
         "hip_flexion_r = { qdot = [-15, 15] }",
         "min = 0.075",
@@ -258,6 +260,8 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
     for (text, expect) in [
         ("[simulation]\ncoordinate_stiffness = { mtp_angle = 25.0 }\n", "mtp_angle"),
         ("[simulation]\nremove_muscles = [\"gem\"]\n", "gem"),
+        ("[simulation]\narm_base_joints = [\"acromial\"]\n", "acromial"),
+        ("[simulation]\narm_base_joints = \"acromial\"\n", "arm_base_joints"),
         ("[simulation]\ncoordinate_bounds = \"missing.csv\"\n", "missing.csv"),
         ("[coordinate_bounds.knee_angle_r]\nq = [1.0, -1.0]\n", "coordinate_bounds.knee_angle_r.q"),
         ("[coordinate_bounds.knee_angle_r]\nqdd = [-1.0, 1.0]\n", "coordinate_bounds.knee_angle_r.qdd"),

@@ -128,7 +128,7 @@ pub fn cost_terms(nlp: &GaitNlp, x: &[f64]) -> Map<String, Value> {
     let mut out = vec![0.0; l.n_outputs()];
     let scale = 1.0 / (nlp.settings.speed * nlp.settings.mesh_intervals as f64);
     let mass = model.mass();
-    let (nq, nm, na) = (l.nq as f64, l.nm as f64, l.na.max(1) as f64);
+    let (nm, na) = (l.nm as f64, l.na.max(1) as f64);
     let mut t = [0.0f64; 6];
     for c in 0..nlp.n_collocation() {
         let inp: Vec<f64> = (0..l.n_inputs())
@@ -139,8 +139,12 @@ pub fn cost_terms(nlp: &GaitNlp, x: &[f64]) -> Map<String, Value> {
         let mut de = vec![0.0; l.nm];
         t[0] += b * w.metabolic_term(&out[l.out_edot(0)..l.out_edot(0) + l.nm], mass, &mut de);
         t[1] += b * w.activation * (0..l.nm).map(|m| inp[l.a(m)].powi(2)).sum::<f64>() / nm;
-        t[2] += b * w.joint_acceleration * (0..l.nq).map(|i| (inp[l.qdd(i)] / nlp.acceleration_scale(i)).powi(2)).sum::<f64>() / nq;
-        t[3] += b * w.s4 * w.passive_torque * (0..l.nq).map(|i| out[l.out_tp(i)].powi(2)).sum::<f64>() / nq;
+        // The arms' accelerations are slack controls (PredSim's J_arms_dof).
+        for i in 0..l.nq {
+            let v = b * nlp.acceleration_weight(i) * (inp[l.qdd(i)] / nlp.acceleration_scale(i)).powi(2);
+            t[if nlp.is_arm_coordinate(i) { 5 } else { 2 }] += v;
+        }
+        t[3] += b * (0..l.nq).map(|i| nlp.passive_torque_weight(i) * out[l.out_tp(i)].powi(2)).sum::<f64>();
         t[4] += b * w.actuator_excitation * (0..l.na).map(|k| inp[l.ea(k)].powi(2)).sum::<f64>() / na;
         let (sa, sf) = (crate::transcription::ACTIVATION_RATE_SCALE, crate::transcription::TENDON_FORCE_RATE_SCALE);
         t[5] += b * w.slack * (0..l.nm).map(|m| (inp[l.da(m)] / sa).powi(2) + (inp[l.dft(m)] / sf).powi(2)).sum::<f64>() / nm;

@@ -154,6 +154,12 @@ pub struct SimulationSettings {
     /// PredSim's rule by speed ([`quasi_random_final_time`]).
     pub guess_final_time: Option<f64>,
     pub surrogate_tolerance: f64,
+    /// Joints where the arms begin (PredSim's `base_joints_arms`, matched as
+    /// the exact name, `NAME_r` or `r_NAME`, and its mirror): the
+    /// coordinates from there on are the arms, whose accelerations the cost
+    /// weights as slack controls. None: `acromial` if the model has it,
+    /// otherwise no arms.
+    pub arm_base_joints: Option<Vec<String>>,
 }
 
 impl Default for SimulationSettings {
@@ -189,8 +195,57 @@ impl Default for SimulationSettings {
             slow_twitch_ratios: crate::slow_twitch::predsim_slow_twitch_ratios(),
             guess_final_time: None,
             surrogate_tolerance: 1e-3,
+            arm_base_joints: None,
         }
     }
+}
+
+/// The arms' coordinates: those of the joints at and below each base joint
+/// and its mirror (PredSim's `identify_kinematic_chains`). `bases` None:
+/// PredSim's default `acromial`, or no arms if the model has no such joint.
+pub fn arm_coordinates(model: &Model, bases: Option<&[String]>) -> Result<Vec<usize>, String> {
+    let default = ["acromial".to_string()];
+    let find = |name: &str| model.joints.iter().position(|j| j.name == name);
+    let find_sided = |base: &str| {
+        find(base).or_else(|| {
+            model.joints.iter().position(|j| {
+                let n = j.name.to_lowercase();
+                let b = base.to_lowercase();
+                n == format!("{b}_r") || n == format!("r_{b}")
+            })
+        })
+    };
+    let mut out = Vec::new();
+    for base in bases.unwrap_or(&default) {
+        let Some(right) = find_sided(base) else {
+            if bases.is_none() {
+                return Ok(Vec::new());
+            }
+            return Err(format!("arm_base_joints: the model has no joint '{base}' (nor '{base}_r', 'r_{base}')"));
+        };
+        let name = &model.joints[right].name;
+        let mirrored = mirror_name(name)
+            .or_else(|| name.strip_prefix("r_").map(|b| format!("l_{b}")).or_else(|| name.strip_prefix("l_").map(|b| format!("r_{b}"))));
+        let left = mirrored
+            .as_deref()
+            .and_then(find)
+            .ok_or_else(|| format!("arm_base_joints: joint '{name}' has no mirror joint in the model"))?;
+        for (j, joint) in model.joints.iter().enumerate() {
+            // Walk up from joint j towards ground; it is in an arm if the
+            // walk passes a base joint.
+            let mut k = Some(j);
+            while let Some(kj) = k {
+                if kj == right || kj == left {
+                    out.extend(joint.coordinates.iter().copied());
+                    break;
+                }
+                k = model.bodies[model.joints[kj].parent].joint;
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
 }
 
 /// The forward (x) translation of the root joint.
@@ -465,7 +520,8 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         (lo[l.a(m)], hi[l.a(m)]) = (s.activation_bounds[0], s.activation_bounds[1]);
         (lo[l.ft(m)], hi[l.ft(m)]) = (0.0, 5.0);
         (lo[l.da(m)], hi[l.da(m)]) = (-1.0 / ad.deactivation_time_constant, 1.0 / ad.activation_time_constant);
-        (lo[l.dft(m)], hi[l.dft(m)]) = (-10.0, 10.0);
+        let r = crate::transcription::TENDON_FORCE_RATE_SCALE;
+        (lo[l.dft(m)], hi[l.dft(m)]) = (-r, r);
     }
     for k in 0..l.na {
         (lo[l.aa(k)], hi[l.aa(k)]) = (-1.0, 1.0);
@@ -478,6 +534,7 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         weights: s.weights.clone(),
         forward_coordinate: fx,
         periodicity,
+        arm_coordinates: arm_coordinates(&dynamics.model, s.arm_base_joints.as_deref())?,
     };
     let mut nlp = GaitNlp::new(dynamics, settings, PointBounds { lo, hi }, s.final_time_bounds, Vec::new());
     nlp.pelvis_height = pelvis_height;

@@ -26,8 +26,10 @@ use rayon::prelude::*;
 
 /// Scale of ȧ in the cost (PredSim's).
 pub const ACTIVATION_RATE_SCALE: f64 = 100.0;
-/// Scale of dF̃ᵀ/dt in the cost (PredSim's).
-pub const TENDON_FORCE_RATE_SCALE: f64 = 10.0;
+/// Scale of dF̃ᵀ/dt in the cost and its bound ± this (PredSim's
+/// getScaleFactor.m `scaling.dFTtilde = 100` with getBounds.m's scaled
+/// bounds ±1).
+pub const TENDON_FORCE_RATE_SCALE: f64 = 100.0;
 
 /// Weights of the cost terms (PredSim's names).
 #[derive(Debug, Clone, PartialEq)]
@@ -40,13 +42,16 @@ pub struct CostWeights {
     pub metabolic_per_muscle: bool,
     /// w₂ on Σ a² / n_muscles.
     pub activation: f64,
-    /// w₃ on Σ q̈² / n_coordinates.
+    /// w₃ on Σ q̈² / n over the coordinates outside the arms (PredSim's
+    /// `J_not_arms_dof`); the arms' q̈ are weighted by `slack` instead.
     pub joint_acceleration: f64,
-    /// w₄ on Σ T_p² / n_coordinates (limit torques, damping excluded).
+    /// w₄ on Σ T_p² / n over the coordinates with passive elements (limit
+    /// torques, damping excluded; PredSim's `J_lim_torq`).
     pub passive_torque: f64,
     /// On Σ e_act² / n_actuators.
     pub actuator_excitation: f64,
-    /// On (Σ ȧ² + Σ dF̃ᵀ/dt²) / n_muscles.
+    /// On (Σ ȧ² + Σ dF̃ᵀ/dt²) / n_muscles, and on the arms' Σ q̈² / n_arm
+    /// (PredSim's `J_arms_dof`).
     pub slack: f64,
     /// Subject scale factors s₁ (on the metabolic term) and s₄ (on the
     /// passive-torque term), seed eq. 2–3; 1 for the generic model.
@@ -106,6 +111,9 @@ pub struct TranscriptionSettings {
     /// End state in terms of the start state (full cycle: identity; half
     /// cycle: left/right mirrored).
     pub periodicity: Periodicity,
+    /// Coordinates of the arms (PredSim: the joints from `acromial` on),
+    /// whose accelerations the cost weights as slack controls.
+    pub arm_coordinates: Vec<usize>,
 }
 
 /// Periodicity of the states: x_end[i] = sign_i · x_start[source_i]. For a
@@ -163,6 +171,10 @@ pub struct GaitNlp {
     pub pelvis_height: Option<f64>,
     /// Exact-Hessian pattern ([`GaitNlp::enable_exact_hessian`]).
     hessian: Option<hessian::HessianPattern>,
+    /// Per coordinate: an arm coordinate ([`TranscriptionSettings::arm_coordinates`]).
+    is_arm: Vec<bool>,
+    /// Per coordinate: has a passive element (its T_p enters the cost).
+    has_passive: Vec<bool>,
 }
 
 impl GaitNlp {
@@ -207,7 +219,12 @@ impl GaitNlp {
             eval_seconds: 0.0,
             pelvis_height: None,
             hessian: None,
+            is_arm: Vec::new(),
+            has_passive: Vec::new(),
         };
+        let nq = layout.nq;
+        nlp.is_arm = (0..nq).map(|i| nlp.settings.arm_coordinates.contains(&i)).collect();
+        nlp.has_passive = (0..nq).map(|i| nlp.dynamics.forces.passive.iter().any(|p| p.coordinate == i)).collect();
         nlp.use_part_masks(true);
         let nnz = nlp.sparsity.nonzeros.len();
         nlp.point_jac = vec![vec![0.0; nnz]; n_colloc];
@@ -628,13 +645,43 @@ impl GaitNlp {
         self.point_bounds.hi[j].abs().max(self.point_bounds.lo[j].abs()).max(1e-6)
     }
 
+    /// Weight of coordinate i's squared scaled acceleration (q̈ᵢ/sᵢ)² in the
+    /// cost integrand. PredSim (OCP_formulation.m): w₃ / n_non-arm outside
+    /// the arms, w_slack / n_arm for the arms' coordinates.
+    pub fn acceleration_weight(&self, i: usize) -> f64 {
+        let w = &self.settings.weights;
+        let n_arm = self.is_arm.iter().filter(|&&a| a).count();
+        if self.is_arm[i] {
+            w.slack / n_arm as f64
+        } else {
+            w.joint_acceleration / (self.layout.nq - n_arm) as f64
+        }
+    }
+
+    /// Whether coordinate i belongs to the arms ([`TranscriptionSettings::arm_coordinates`]).
+    pub fn is_arm_coordinate(&self, i: usize) -> bool {
+        self.is_arm[i]
+    }
+
+    /// Weight of coordinate i's squared passive torque T_pᵢ² in the cost
+    /// integrand: s₄ w₄ / n over the coordinates with passive elements
+    /// (PredSim's `J_lim_torq` over its limit-torque coordinates), 0 for
+    /// the others.
+    pub fn passive_torque_weight(&self, i: usize) -> f64 {
+        let w = &self.settings.weights;
+        if !self.has_passive[i] {
+            return 0.0;
+        }
+        w.s4 * w.passive_torque / self.has_passive.iter().filter(|&&p| p).count() as f64
+    }
+
     /// Cost integrand L and its gradient w.r.t. the point inputs.
     fn integrand(&self, c: usize, x: &[f64], grad: Option<&mut [f64]>) -> f64 {
         let l = self.layout;
         let w = &self.settings.weights;
         let out = &self.point_out[c];
         let mass = self.dynamics.model.mass();
-        let (nq, nm, na) = (l.nq as f64, l.nm as f64, l.na.max(1) as f64);
+        let (nm, na) = (l.nm as f64, l.na.max(1) as f64);
         let edot = &out[l.out_edot(0)..l.out_edot(0) + l.nm];
         let mut de = vec![0.0; l.nm];
         let mut v = w.metabolic_term(edot, mass, &mut de);
@@ -654,10 +701,11 @@ impl GaitNlp {
         for i in 0..l.nq {
             let sq = self.acceleration_scale(i);
             let qdd = input(l.qdd(i)) / sq;
-            v += w.joint_acceleration * qdd * qdd / nq;
-            dl[l.qdd(i)] += 2.0 * w.joint_acceleration * qdd / sq / nq;
+            let wq = self.acceleration_weight(i);
+            v += wq * qdd * qdd;
+            dl[l.qdd(i)] += 2.0 * wq * qdd / sq;
             let tp = out[l.out_tp(i)];
-            v += w.s4 * w.passive_torque * tp * tp / nq;
+            v += self.passive_torque_weight(i) * tp * tp;
         }
         for k in 0..l.na {
             let e = input(l.ea(k));
@@ -672,7 +720,7 @@ impl GaitNlp {
                     dl[j] += de[r - l.out_edot(0)] * jv;
                 } else if r >= l.out_tp(0) && r < l.out_tp(0) + l.nq {
                     let tp = out[r];
-                    dl[j] += 2.0 * w.s4 * w.passive_torque * tp / nq * jv;
+                    dl[j] += 2.0 * self.passive_torque_weight(r - l.out_tp(0)) * tp * jv;
                 }
             }
             g[..dl.len()].copy_from_slice(&dl);

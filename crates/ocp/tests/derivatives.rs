@@ -20,12 +20,21 @@ fn jacobian_and_gradient_match_finite_differences_bcn_cp1() {
 }
 
 /// With a half gait cycle (mirrored periodicity) and a distance constraint
-/// between the feet, both of which add their own Jacobian entries.
+/// between the feet, both of which add their own Jacobian entries; the legs
+/// stand in for arms (their accelerations weighted as slack controls).
 #[test]
 fn jacobian_matches_finite_differences_half_cycle_with_distance_constraint() {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
     let distance = common::feet_apart();
-    check_with(&p, SimulationSettings { half_cycle: true, distance_constraints: vec![distance], ..settings() });
+    check_with(
+        &p,
+        SimulationSettings {
+            half_cycle: true,
+            distance_constraints: vec![distance],
+            arm_base_joints: Some(vec!["hip".into()]),
+            ..settings()
+        },
+    );
 }
 
 /// With a joint spring and damper on some coordinates (the MTP

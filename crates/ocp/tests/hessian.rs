@@ -15,7 +15,8 @@ fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
 }
 
 /// With a distance constraint, coordinate springs and the half-cycle
-/// symmetry, and an actuator-free model's cost terms.
+/// symmetry, and an actuator-free model's cost terms; the legs stand in for
+/// arms (their accelerations weighted as slack controls).
 #[test]
 fn hessian_matches_finite_differences_half_cycle_distance_springs() {
     let distance = common::feet_apart();
@@ -28,6 +29,7 @@ fn hessian_matches_finite_differences_half_cycle_distance_springs() {
             distance_constraints: vec![distance],
             coordinate_stiffness: vec![("ankle_angle".into(), 25.0)],
             coordinate_damping: vec![("ankle_angle".into(), 2.0)],
+            arm_base_joints: Some(vec!["hip".into()]),
             ..Default::default()
         },
     );

@@ -165,7 +165,7 @@ impl GaitNlp {
         let scale = 1.0 / (self.settings.speed * n);
         let mass = self.dynamics.model.mass();
         let k_met = w.s1 * w.metabolic / (nm.max(1) as f64 * mass);
-        let c_tp = w.s4 * w.passive_torque / nq as f64;
+        let c_tp: Vec<f64> = (0..nq).map(|i| self.passive_torque_weight(i)).collect();
         let p_met = w.metabolic_exponent;
         let inputs = self.all_point_inputs(x);
         let dynamics = &self.dynamics;
@@ -216,7 +216,7 @@ impl GaitNlp {
                             if b.mask.skeleton {
                                 for i in 0..nq {
                                     let t = out[l.out_tp(i)];
-                                    cost += t * t * c_tp;
+                                    cost += t * t * c_tp[i];
                                 }
                             }
                             phi += cost * cf;
@@ -263,13 +263,13 @@ impl GaitNlp {
         }
         // Quadratic cost terms in the inputs (see `integrand`).
         let (sa, sf) = (super::ACTIVATION_RATE_SCALE, super::TENDON_FORCE_RATE_SCALE);
-        let (nmf, nqf, naf) = (nm as f64, nq as f64, l.na.max(1) as f64);
+        let (nmf, naf) = (nm as f64, l.na.max(1) as f64);
         for c in 0..self.n_collocation() {
             let cf = obj_factor * self.radau.b[c % 3] * scale;
             for &(j, p) in &hp.diag_pos[c] {
                 let d = if j >= l.qdd(0) && j < l.qdd(0) + nq {
                     let s = self.acceleration_scale(j - l.qdd(0));
-                    2.0 * w.joint_acceleration / (s * s * nqf)
+                    2.0 * self.acceleration_weight(j - l.qdd(0)) / (s * s)
                 } else if j >= l.ea(0) && j < l.ea(0) + l.na {
                     2.0 * w.actuator_excitation / naf
                 } else if j >= l.da(0) && j < l.da(0) + nm {

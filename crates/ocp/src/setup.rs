@@ -605,8 +605,10 @@ pub fn quasi_random_final_time(speed: f64, half_cycle: bool) -> f64 {
     }
 }
 
-/// PredSim's quasi-random guess: pelvis moving forward at the target speed,
-/// every other coordinate at its default, activations 0.1, tendon forces 0.1.
+/// PredSim's quasi-random guess (getGuess_QR_opti.m): pelvis moving forward
+/// at the target speed, every other coordinate at its default, activations
+/// and tendon forces 0.1, their rates 0.01 /s, actuator activations and
+/// excitations 0.1.
 pub fn quasi_random_guess(nlp: &GaitNlp, s: &SimulationSettings) -> Vec<f64> {
     let l = nlp.layout;
     let model = &nlp.dynamics.model;
@@ -631,6 +633,21 @@ pub fn quasi_random_guess(nlp: &GaitNlp, s: &SimulationSettings) -> Vec<f64> {
         for m in 0..l.nm {
             x[nlp.state(p, l.a(m))] = 0.1;
             x[nlp.state(p, l.ft(m))] = 0.1;
+        }
+        for k in 0..l.na {
+            x[nlp.state(p, l.aa(k))] = 0.1;
+        }
+    }
+    // PredSim's getGuess_QR_opti: ȧ = 0.01 /s, dF̃ᵀ/dt = 0.01 /s, actuator
+    // excitations 0.1 (these set IPOPT's gradient-based objective scaling).
+    let ns = l.n_states();
+    for c in 0..nlp.n_collocation() {
+        for m in 0..l.nm {
+            x[nlp.control(c, l.da(m) - ns)] = 0.01;
+            x[nlp.control(c, l.dft(m) - ns)] = 0.01;
+        }
+        for k in 0..l.na {
+            x[nlp.control(c, l.ea(k) - ns)] = 0.1;
         }
     }
     let last = nlp.final_time();

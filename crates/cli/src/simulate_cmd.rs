@@ -23,6 +23,10 @@ struct IpoptSettings {
     exact_hessian: bool,
     /// Write IPOPT's own log (print level 5) to DIR/ipopt.log.
     log: bool,
+    /// Scale the objective as IPOPT's gradient-based scaling would scale
+    /// PredSim's form of it (`objective_scaling = "predsim"`), instead of
+    /// leaving IPOPT to scale predgait's form (`"ipopt"`).
+    predsim_objective_scaling: bool,
 }
 
 fn num(v: &toml::Value, key: &str, file: &str) -> Result<f64, String> {
@@ -177,6 +181,13 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
                 ("ipopt", "options") => ip.options = ipopt_options(v, &file)?,
                 ("ipopt", "log") => ip.log = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?,
+                ("ipopt", "objective_scaling") => {
+                    ip.predsim_objective_scaling = match v.as_str() {
+                        Some("predsim") => true,
+                        Some("ipopt") => false,
+                        _ => return Err(format!("{file}: {k}: expected \"predsim\" or \"ipopt\", found {v}")),
+                    }
+                }
                 ("ipopt", "hessian") => {
                     ip.exact_hessian = match v.as_str() {
                         Some("exact") => true,
@@ -508,6 +519,7 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
         out += &format!("constr_viol_tol = {t}\n");
     }
     out += &format!("hessian = \"{}\"\n", if ip.exact_hessian { "exact" } else { "limited-memory" });
+    out += &format!("objective_scaling = \"{}\"\n", if ip.predsim_objective_scaling { "predsim" } else { "ipopt" });
     if ip.log {
         out += "log = true\n";
     }
@@ -584,6 +596,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         options: Vec::new(),
         exact_hessian: false,
         log: false,
+        predsim_objective_scaling: false,
     };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
@@ -811,6 +824,12 @@ fn solve_guess(
         predgait_ipopt::SolverOptions { tol: ip.tol, max_iter: ip.max_iter, mu_strategy: ip.mu_strategy.clone(), ..Default::default() };
     if let Some(t) = ip.constr_viol_tol {
         opts.extra.push(("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(t)));
+    }
+    if ip.predsim_objective_scaling && !ip.options.iter().any(|(k, _)| k == "obj_scaling_factor") {
+        let start = nlp.guess.clone();
+        let f = predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start);
+        eprintln!("objective scaling (PredSim's form): {f:.4e}");
+        opts.extra.push(("obj_scaling_factor".into(), predgait_ipopt::OptionValue::Num(f)));
     }
     opts.extra.extend(ip.options.iter().cloned());
     if ip.log {

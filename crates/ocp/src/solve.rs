@@ -213,6 +213,48 @@ impl Nlp for ScaledNlp<'_> {
     }
 }
 
+impl ScaledNlp<'_> {
+    /// The objective scaling IPOPT would give PredSim's form of this
+    /// problem, relative to the one it computes for predgait's.
+    ///
+    /// IPOPT's gradient-based scaling multiplies the objective by
+    /// 100/‖∇f(y₀)‖∞ when that norm exceeds 100. PredSim's objective is
+    /// J_P = Σ L h / d with the distance d = x_end − x₀ and h = t_f/N
+    /// variables (OCP_formulation.m), so its gradient also holds
+    /// ∂J_P/∂x_end = −J/d and ∂J_P/∂t_f = J/t_f; predgait's J = Σ L/(v N)
+    /// equals it wherever the speed constraint d = v t_f holds, but lacks
+    /// those two entries. At PredSim's guesses they dominate (Falisse_et_al_2022:
+    /// IPOPT scaled its objective by 1/301, BCN_CP1's by 1/201), which makes
+    /// tol 1e-4 that much looser on the unscaled dual infeasibility.
+    pub fn predsim_objective_scaling(&mut self) -> f64 {
+        let (lo, hi) = self.nlp.variable_bounds();
+        let y: Vec<f64> = (0..self.n()).map(|i| self.start[i].clamp(lo[i], hi[i]) / self.nlp.scale[i]).collect();
+        let mut g = vec![0.0; y.len()];
+        let ok = self.gradient(&y, &mut g);
+        let Some(j) = self.objective(&y) else { return 1.0 };
+        if !ok {
+            return 1.0;
+        }
+        let gmax = (0..g.len()).filter(|&i| lo[i] < hi[i]).map(|i| g[i].abs()).fold(0.0, f64::max);
+        let fx = self.nlp.layout.q(self.nlp.settings.forward_coordinate);
+        let (x_end, tf) = (self.nlp.state(self.nlp.n_state_points() - 1, fx), self.nlp.final_time());
+        let x_start = self.nlp.state(0, fx);
+        let t0 = self.start[tf].clamp(lo[tf], hi[tf]);
+        let mut d0 = self.start[x_end].clamp(lo[x_end], hi[x_end]) - self.start[x_start].clamp(lo[x_start], hi[x_start]);
+        if d0 <= 0.0 {
+            d0 = self.nlp.settings.speed * t0;
+        }
+        let predsim = gmax.max(j.abs() * self.nlp.scale[x_end] / d0).max(j.abs() * self.nlp.scale[tf] / t0);
+        let factor = |m: f64| if m > 100.0 { 100.0 / m } else { 1.0 };
+        factor(predsim) / factor(gmax)
+    }
+}
+
+/// [`ScaledNlp::predsim_objective_scaling`] at `start` (unscaled).
+pub fn predsim_objective_scaling(nlp: &mut GaitNlp, start: &[f64]) -> f64 {
+    ScaledNlp::new(nlp, start.to_vec()).predsim_objective_scaling()
+}
+
 /// Solve from `start` (unscaled); returns IPOPT's result with `x` unscaled.
 pub fn solve(
     nlp: &mut GaitNlp,

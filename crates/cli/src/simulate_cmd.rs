@@ -825,11 +825,15 @@ fn solve_guess(
     if let Some(t) = ip.constr_viol_tol {
         opts.extra.push(("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(t)));
     }
+    // The factor handed to IPOPT on top of its own gradient-based scaling.
+    let mut objective_scaling = 1.0;
     if ip.predsim_objective_scaling && !ip.options.iter().any(|(k, _)| k == "obj_scaling_factor") {
         let start = nlp.guess.clone();
-        let f = predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start);
-        eprintln!("objective scaling (PredSim's form): {f:.4e}");
-        opts.extra.push(("obj_scaling_factor".into(), predgait_ipopt::OptionValue::Num(f)));
+        objective_scaling = predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start);
+        if !quiet {
+            eprintln!("objective scaling (PredSim's form): {objective_scaling:.4e}");
+        }
+        opts.extra.push(("obj_scaling_factor".into(), predgait_ipopt::OptionValue::Num(objective_scaling)));
     }
     opts.extra.extend(ip.options.iter().cloned());
     if ip.log {
@@ -889,6 +893,7 @@ fn solve_guess(
         "n_variables": nlp.n_variables(),
         "n_constraints": nlp.n_constraints(),
         "guess": guess_arg,
+        "objective_scaling": objective_scaling,
         "largest_dual_residuals": residuals.iter().map(|(v, g)| json!({"variable": v, "residual": g})).collect::<Vec<_>>(),
     });
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?)

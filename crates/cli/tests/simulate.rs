@@ -306,7 +306,25 @@ fn ipopt_options_pass_through_and_are_checked() {
         .and_then(|v| v.trim().parse().ok())
         .unwrap_or_else(|| panic!("no Hessian line in ipopt.log:\n{log}"));
     assert!(nnz > 0, "{log}");
+    // objective_scaling = "predsim" hands IPOPT a factor (summary.json) that
+    // multiplies IPOPT's own: the ratio of scaled to unscaled objective in
+    // its log is that factor times the ratio without it.
+    let ratio = |name: &str| -> f64 {
+        let log = std::fs::read_to_string(dir.join(name).join("ipopt.log")).unwrap();
+        let line = log.lines().find(|l| l.starts_with("Objective....")).unwrap_or_else(|| panic!("{log}"));
+        let v: Vec<f64> = line.rsplit(':').next().unwrap().split_whitespace().map(|x| x.parse().unwrap()).collect();
+        v[0] / v[1]
+    };
+    let (code, err) = run("[ipopt]\nlog = true\n", "own");
+    assert_eq!(code, 0, "{err}");
+    let (code, err) = run("[ipopt]\nlog = true\nobjective_scaling = \"predsim\"\n", "predsim");
+    assert_eq!(code, 0, "{err}");
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("predsim/summary.json")).unwrap()).unwrap();
+    let f = summary["objective_scaling"].as_f64().unwrap();
+    assert!(f > 0.0 && f < 1.0, "{f}");
+    assert!((ratio("predsim") / (f * ratio("own")) - 1.0).abs() < 1e-6, "{} vs {f} × {}", ratio("predsim"), ratio("own"));
     for (text, expect) in [
+        ("[ipopt]\nobjective_scaling = \"gradient\"\n", "ipopt.objective_scaling"),
         ("[ipopt.options]\nhessian_approximation = \"exact\"\n", "ipopt.options.hessian_approximation"),
         ("[ipopt]\nhessian = \"bfgs\"\n", "ipopt.hessian"),
         ("[ipopt]\nhessian = \"exact\"\n[weights]\nmetabolic_per_muscle = false\n", "metabolic_per_muscle"),

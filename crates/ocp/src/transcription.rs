@@ -175,6 +175,9 @@ pub struct GaitNlp {
     is_arm: Vec<bool>,
     /// Per coordinate: has a passive element (its T_p enters the cost).
     has_passive: Vec<bool>,
+    /// How many coordinates are arm coordinates and have passive elements.
+    n_arm: usize,
+    n_passive: usize,
 }
 
 impl GaitNlp {
@@ -221,10 +224,14 @@ impl GaitNlp {
             hessian: None,
             is_arm: Vec::new(),
             has_passive: Vec::new(),
+            n_arm: 0,
+            n_passive: 0,
         };
         let nq = layout.nq;
         nlp.is_arm = (0..nq).map(|i| nlp.settings.arm_coordinates.contains(&i)).collect();
         nlp.has_passive = (0..nq).map(|i| nlp.dynamics.forces.passive.iter().any(|p| p.coordinate == i)).collect();
+        nlp.n_arm = nlp.is_arm.iter().filter(|&&a| a).count();
+        nlp.n_passive = nlp.has_passive.iter().filter(|&&p| p).count();
         nlp.use_part_masks(true);
         let nnz = nlp.sparsity.nonzeros.len();
         nlp.point_jac = vec![vec![0.0; nnz]; n_colloc];
@@ -650,11 +657,10 @@ impl GaitNlp {
     /// the arms, w_slack / n_arm for the arms' coordinates.
     pub fn acceleration_weight(&self, i: usize) -> f64 {
         let w = &self.settings.weights;
-        let n_arm = self.is_arm.iter().filter(|&&a| a).count();
         if self.is_arm[i] {
-            w.slack / n_arm as f64
+            w.slack / self.n_arm as f64
         } else {
-            w.joint_acceleration / (self.layout.nq - n_arm) as f64
+            w.joint_acceleration / (self.layout.nq - self.n_arm) as f64
         }
     }
 
@@ -672,7 +678,7 @@ impl GaitNlp {
         if !self.has_passive[i] {
             return 0.0;
         }
-        w.s4 * w.passive_torque / self.has_passive.iter().filter(|&&p| p).count() as f64
+        w.s4 * w.passive_torque / self.n_passive as f64
     }
 
     /// Cost integrand L and its gradient w.r.t. the point inputs.

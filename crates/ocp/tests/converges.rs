@@ -7,22 +7,15 @@
 //! verdict: every constraint holds, the cycle is periodic (mirrored for the
 //! half cycle) and the pelvis moves at the imposed speed; a second solve of
 //! the same problem ends at the same point.
+mod common;
+use common::shared;
 use predgait_ocp::setup::{build_with_guess, ContactOverride, Guess, SimulationSettings};
 use predgait_ocp::solve::solve;
 use std::path::PathBuf;
 
-fn shared(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared").join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        println!("SKIP converges: {} absent", p.display());
-        None
-    }
-}
-
 fn solve_bcn(half_cycle: bool, mesh: usize, exact_hessian: bool) {
-    let (Some(model), Some(motion)) = (shared("models/cp/BCN_CP1_PredSim.osim"), shared("data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot"))
+    let (Some(model), Some(motion)) =
+        (shared("models/cp/BCN_CP1_PredSim.osim", "converges"), shared("data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot", "converges"))
     else {
         return;
     };

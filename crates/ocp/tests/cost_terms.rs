@@ -3,18 +3,10 @@
 //! coordinates outside the arms and weighted by w₃; the arms' accelerations
 //! are slack controls (w = 0.001, averaged over the arm coordinates); the
 //! limit torques are averaged over the coordinates that have them.
+mod common;
+use common::shared;
 use predgait_ocp::setup::{arm_coordinates, build, build_with_guess, Guess, SimulationSettings};
 use std::path::PathBuf;
-
-fn shared(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared").join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        println!("SKIP cost_terms: {} absent", p.display());
-        None
-    }
-}
 
 fn names(model: &predgait_model::Model, idx: &[usize]) -> Vec<String> {
     idx.iter().map(|&i| model.coordinates[i].name.clone()).collect()
@@ -40,7 +32,7 @@ fn arm_coordinates_from_the_acromial_joints() {
     let e = arm_coordinates(&registry, Some(&["back".to_string()])).unwrap_err();
     assert!(e.contains("'back'") && e.contains("mirror"), "{e}");
 
-    let Some(path) = shared("models/predsim/Falisse_et_al_2022.osim") else { return };
+    let Some(path) = shared("models/predsim/Falisse_et_al_2022.osim", "cost_terms") else { return };
     let model = predgait_model::load_model(&path).unwrap();
     let arms = arm_coordinates(&model, None).unwrap();
     let mut got = names(&model, &arms);
@@ -74,7 +66,9 @@ fn arm_coordinates_from_the_acromial_joints() {
 /// former normalization) it would be 3.10.
 #[test]
 fn limit_torque_term_matches_predsim_at_job30() {
-    let (Some(model), Some(motion)) = (shared("models/cp/BCN_CP1_PredSim.osim"), shared("data/cp/BCN_CP1/BCN_CP1_job30.mot")) else {
+    let (Some(model), Some(motion)) =
+        (shared("models/cp/BCN_CP1_PredSim.osim", "cost_terms"), shared("data/cp/BCN_CP1/BCN_CP1_job30.mot", "cost_terms"))
+    else {
         return;
     };
     let mut m = predgait_osim::read_storage(&motion).unwrap();

@@ -11,11 +11,7 @@ fn jacobian_and_gradient_match_finite_differences() {
 
 #[test]
 fn jacobian_and_gradient_match_finite_differences_bcn_cp1() {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/models/cp/BCN_CP1_PredSim.osim");
-    if !p.exists() {
-        println!("SKIP BCN_CP1: {} absent", p.display());
-        return;
-    }
+    let Some(p) = common::shared("models/cp/BCN_CP1_PredSim.osim", "BCN_CP1") else { return };
     check(&p);
 }
 

@@ -1,6 +1,7 @@
 //! PredSim's quasi-random guess (getGuess_QR_opti.m): the pelvis moves
 //! forward at the target speed, activations and tendon forces are 0.1,
 //! their rates 0.01 /s, actuator activations and excitations 0.1.
+mod common;
 use predgait_ocp::setup::{build, SimulationSettings};
 use std::path::PathBuf;
 
@@ -36,10 +37,8 @@ fn check(model: &std::path::Path, expect_actuators: bool) {
 #[test]
 fn quasi_random_guess_is_predsims() {
     check(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim"), false);
-    let falisse = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/models/predsim/Falisse_et_al_2022.osim");
-    if !falisse.exists() {
-        println!("SKIP quasi-random guess with arm actuators: {} absent", falisse.display());
+    let Some(falisse) = common::shared("models/predsim/Falisse_et_al_2022.osim", "quasi-random guess with arm actuators") else {
         return;
-    }
+    };
     check(&falisse, true);
 }

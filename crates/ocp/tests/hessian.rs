@@ -39,11 +39,7 @@ fn hessian_matches_finite_differences_half_cycle_distance_springs() {
 /// actuators (if any) and lumbar muscles exercise the remaining paths.
 #[test]
 fn hessian_matches_finite_differences_bcn_cp1() {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/models/cp/BCN_CP1_PredSim.osim");
-    if !p.exists() {
-        println!("SKIP BCN_CP1 Hessian: {} absent", p.display());
-        return;
-    }
+    let Some(p) = common::shared("models/cp/BCN_CP1_PredSim.osim", "BCN_CP1 Hessian") else { return };
     check(&p, SimulationSettings { mesh_intervals: 2, speed: 1.124, ..Default::default() });
 }
 

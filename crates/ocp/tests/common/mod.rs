@@ -1,6 +1,20 @@
-//! Helpers shared by the transcription's derivative tests.
+//! Helpers shared by the transcription's tests.
+#![allow(dead_code)] // each test crate uses its own subset
 use predgait_ocp::setup::DistanceSpec;
 use predgait_ocp::transcription::GaitNlp;
+use std::path::PathBuf;
+
+/// A file of ../shared (relative to it), or None with a printed SKIP line
+/// naming `what` where it is absent (a fresh clone elsewhere).
+pub fn shared(rel: &str, what: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared").join(rel);
+    if p.exists() {
+        Some(p)
+    } else {
+        println!("SKIP {what}: {} absent", p.display());
+        None
+    }
+}
 
 /// A non-trivial point: the guess perturbed inside the bounds.
 pub fn perturbed_guess(nlp: &GaitNlp) -> Vec<f64> {

@@ -137,6 +137,13 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                         .ok_or_else(|| format!("{file}: {k}: unknown metabolic model \"{name}\" (expected \"predsim\" or \"opensim\")"))?
                 }
                 ("simulation", "guess_final_time") => s.guess_final_time = Some(num(v, &k, &file)?),
+                ("simulation", "guess_pelvis_height") => {
+                    let h = num(v, &k, &file)?;
+                    if h <= 0.0 {
+                        return Err(format!("{file}: {k}: the pelvis height must be positive (m), found {h}"));
+                    }
+                    s.guess_pelvis_height = Some(h);
+                }
                 ("simulation", "specific_tension") => s.specific_tension = num(v, &k, &file)?,
                 ("simulation", "specific_tensions") => {
                     s.specific_tensions =
@@ -433,6 +440,9 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if let Some(t) = s.guess_final_time {
         out += &format!("guess_final_time = {t}\n");
     }
+    if let Some(h) = s.guess_pelvis_height {
+        out += &format!("guess_pelvis_height = {h}\n");
+    }
     if let Some([a, b]) = s.pelvis_height_bounds {
         out += &format!("pelvis_height_bounds = [{a}, {b}]\n");
     }
@@ -638,7 +648,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     let guess_data: Vec<Guess> = guesses
         .iter()
         .map(|g| {
-            if g == "quasi-random" {
+            if g == "quasi-random" || solution_file_of(g).is_some() {
                 Ok(Guess::QuasiRandom)
             } else {
                 Ok(Guess::Motion(predgait_osim::read_storage(Path::new(g)).map_err(|e| e.to_string())?, g.clone()))
@@ -792,6 +802,16 @@ fn print_outcome(model_path: &Path, summary: &serde_json::Value, out: &Path) {
     );
 }
 
+/// The solution file a `--guess` names: a `.bin` file, or a directory
+/// (an earlier `--out`) holding `solution.bin`.
+fn solution_file_of(guess: &str) -> Option<PathBuf> {
+    let p = Path::new(guess);
+    if p.is_dir() {
+        return Some(p.join("solution.bin"));
+    }
+    (p.extension().and_then(|e| e.to_str()) == Some("bin")).then(|| p.to_path_buf())
+}
+
 /// Solve from one initial guess and write every output file into `out`.
 fn solve_guess(
     model_path: &Path,
@@ -807,6 +827,15 @@ fn solve_guess(
     std::fs::write(out.join("settings.toml"), settings_toml(s, ip, model_path, guess_arg)).map_err(|e| e.to_string())?;
     let t0 = Instant::now();
     let mut nlp = build_with_guess(model, s, guess)?;
+    // A previous solution: its variables and multipliers (IPOPT warm start).
+    let warm = match solution_file_of(guess_arg) {
+        Some(file) => {
+            let sol = predgait_ocp::solution_file::read(&file, &nlp)?;
+            nlp.guess = sol.x.clone();
+            Some(sol)
+        }
+        None => None,
+    };
     if ip.exact_hessian {
         nlp.enable_exact_hessian().map_err(|e| format!("ipopt.hessian = \"exact\": {e}"))?;
     }
@@ -829,18 +858,26 @@ fn solve_guess(
     let mut objective_scaling = 1.0;
     if ip.predsim_objective_scaling && !ip.options.iter().any(|(k, _)| k == "obj_scaling_factor") {
         let start = nlp.guess.clone();
-        objective_scaling = predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start);
+        // Continuing a solution: the factor its solve had (the same problem).
+        objective_scaling = match &warm {
+            Some(sol) => sol.objective_scaling,
+            None => predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start),
+        };
         if !quiet {
             eprintln!("objective scaling (PredSim's form): {objective_scaling:.4e}");
         }
         opts.extra.push(("obj_scaling_factor".into(), predgait_ipopt::OptionValue::Num(objective_scaling)));
+    }
+    if warm.is_some() {
+        let own = |k: &str| ip.options.iter().any(|(o, _)| o == k);
+        opts.extra.extend(predgait_ocp::solve::warm_start_options().into_iter().filter(|(k, _)| !own(k)));
     }
     opts.extra.extend(ip.options.iter().cloned());
     if ip.log {
         opts.output_file = Some(predgait_ipopt::OutputFile { path: out.join("ipopt.log"), print_level: 5 });
     }
     let start = nlp.guess.clone();
-    let r = predgait_ocp::solve::solve(&mut nlp, start, &opts, |it| {
+    let (r, multipliers) = predgait_ocp::solve::solve_from(&mut nlp, start, warm.as_ref().map(|w| &w.multipliers), &opts, |it| {
         if !quiet && (it.iter % 10 == 0) {
             // IPOPT reports the iteration that enters restoration twice; `r` marks it as IPOPT does.
             let r = if it.restoration { "r" } else { " " };
@@ -850,6 +887,9 @@ fn solve_guess(
     })?;
     // Interrupted: keep the best iterate seen.
     let x = if r.status.is_success() { r.x.clone() } else { r.best_x.clone().or(r.last_iterate.clone()).unwrap_or(r.x.clone()) };
+    // IPOPT's final primal–dual point (also when stopped), to continue from.
+    let solution = predgait_ocp::solution_file::Solution { x: r.x.clone(), multipliers, objective_scaling };
+    predgait_ocp::solution_file::write(&out.join("solution.bin"), &nlp, &solution)?;
     let tr = trajectories(&nlp, &x);
     write_trajectories(&nlp, &tr, out).map_err(|e| format!("{}: {e}", out.display()))?;
     let model = &nlp.dynamics.model;

@@ -137,6 +137,13 @@ fn bad_simulate_input() {
     let (code, err) = simulate(&["--guess", "/nonexistent.mot", "--out", dir.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent.mot"), "{err}");
+    let (code, err) = simulate(&["--guess", "/nonexistent/solution.bin", "--mesh", "4", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("/nonexistent/solution.bin"), "{err}");
+    std::fs::write(&cfg, "[simulation]\nguess_pelvis_height = -0.9\n").unwrap();
+    let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("bad.toml") && err.contains("simulation.guess_pelvis_height") && err.contains("positive"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -336,5 +343,66 @@ fn ipopt_options_pass_through_and_are_checked() {
         assert_ne!(code, 0, "{text}: {err}");
         assert!(err.contains(expect), "{text}: {err}");
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Every run writes `solution.bin` (IPOPT's final primal–dual point);
+/// `--guess DIR` (or the file itself) continues from it, a solution of
+/// another problem is refused naming the file and the difference.
+#[test]
+fn a_run_continues_from_an_earlier_solution() {
+    let dir = std::env::temp_dir().join(format!("predgait-sim-warm-{}", std::process::id()));
+    let first = dir.join("first");
+    let (code, err) = simulate(&["--mesh", "4", "--speed", "1.2", "--max-iter", "5", "--quiet", "--out", first.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(first.join("solution.bin").is_file());
+    // No iteration: the continued run starts at the first run's final
+    // point, bit for bit (the warm-start pushes leave a point inside its
+    // bounds alone), with its multipliers (to rounding in the scaling).
+    let again = dir.join("again");
+    let (code, err) = simulate(&[
+        "--mesh",
+        "4",
+        "--speed",
+        "1.2",
+        "--max-iter",
+        "0",
+        "--quiet",
+        "--guess",
+        first.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let values = |d: &std::path::Path| {
+        let b = std::fs::read(d.join("solution.bin")).unwrap();
+        let nl = b.iter().position(|&c| c == b'\n').unwrap();
+        let head: Value = serde_json::from_slice(&b[..nl]).unwrap();
+        let v: Vec<f64> = b[nl + 1..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+        (head["n_variables"].as_u64().unwrap() as usize, v)
+    };
+    let ((n, a), (_, b)) = (values(&first), values(&again));
+    assert_eq!(a.len(), b.len());
+    let moved = (0..n).filter(|&i| a[i].to_bits() != b[i].to_bits()).count();
+    assert_eq!(moved, 0, "{moved} of {n} variables moved");
+    let worst = (n..a.len()).map(|i| (a[i] - b[i]).abs() / (1.0 + a[i].abs())).fold(0.0, f64::max);
+    assert!(worst < 1e-12, "multipliers changed by {worst:e}");
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(again.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["guess"], first.to_str().unwrap());
+    // The file itself works as well; another mesh is refused.
+    let file = first.join("solution.bin");
+    let (code, err) = simulate(&[
+        "--mesh",
+        "5",
+        "--max-iter",
+        "0",
+        "--quiet",
+        "--guess",
+        file.to_str().unwrap(),
+        "--out",
+        dir.join("bad").to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("solution.bin") && err.contains("mesh_intervals is 4 in the file, 5 in the problem"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -9,6 +9,7 @@ pub mod point;
 pub mod results;
 pub mod setup;
 pub mod slow_twitch;
+pub mod solution_file;
 pub mod solve;
 pub mod sparsity;
 pub mod specific_tension;

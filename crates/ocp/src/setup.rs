@@ -153,6 +153,10 @@ pub struct SimulationSettings {
     /// Duration of the problem's cycle (s) in the quasi-random guess; None:
     /// PredSim's rule by speed ([`quasi_random_final_time`]).
     pub guess_final_time: Option<f64>,
+    /// Pelvis height (m) of the quasi-random guess and the reference of
+    /// `pelvis_height_factors` (PredSim's `S.subject.IG_pelvis_y`); None:
+    /// [`standing_pelvis_height`] (quasi-random) or the motion's mean height.
+    pub guess_pelvis_height: Option<f64>,
     pub surrogate_tolerance: f64,
     /// Joints where the arms begin (PredSim's `base_joints_arms`, matched as
     /// the exact name, `NAME_r` or `r_NAME`, and its mirror): the
@@ -194,6 +198,7 @@ impl Default for SimulationSettings {
             specific_tensions: crate::specific_tension::predsim_specific_tensions(),
             slow_twitch_ratios: crate::slow_twitch::predsim_slow_twitch_ratios(),
             guess_final_time: None,
+            guess_pelvis_height: None,
             surrogate_tolerance: 1e-3,
             arm_base_joints: None,
         }
@@ -300,6 +305,7 @@ pub fn build_with_guess(model: Model, s: &SimulationSettings, guess: &Guess) -> 
     let forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
     let ty = vertical_coordinate(&model);
     let height = match (guess, ty) {
+        (_, Some(_)) if s.guess_pelvis_height.is_some() => s.guess_pelvis_height,
         (Guess::Motion(m, file), Some(ty)) => {
             let name = &model.coordinates[ty].name;
             let c = m.column(name).ok_or_else(|| format!("{file}: missing coordinate column {name}"))?;

@@ -134,3 +134,48 @@ fn bcn_cp1_half_cycle_with_symmetry_converges() {
 fn bcn_cp1_full_cycle_converges_with_the_exact_hessian() {
     solve_bcn(false, 10, true);
 }
+
+/// Continuing from a solution (`solution.bin`, IPOPT's warm start with its
+/// multipliers): the exact Hessian, started at the optimum it found, stays
+/// there and converges again within a few iterations (BCN_CP1 on 100
+/// intervals: 8 against 132 from the measured gait).
+#[test]
+fn bcn_cp1_warm_start_from_its_solution_converges_at_once() {
+    let (Some(model), Some(motion)) =
+        (shared("models/cp/BCN_CP1_PredSim.osim", "warm start"), shared("data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot", "warm start"))
+    else {
+        return;
+    };
+    let s = SimulationSettings { mesh_intervals: 10, speed: 1.124, specific_tension: 0.75e6, ..Default::default() };
+    let guess = Guess::Motion(predgait_osim::read_storage(&motion).unwrap(), motion.display().to_string());
+    let mut nlp = build_with_guess(predgait_model::load_model(&model).unwrap(), &s, &guess).unwrap();
+    nlp.enable_exact_hessian().unwrap();
+    let opts = predgait_ipopt::SolverOptions { max_iter: 1500, ..Default::default() };
+    let start = nlp.guess.clone();
+    let (cold, multipliers) = predgait_ocp::solve::solve_from(&mut nlp, start, None, &opts, |_| true).unwrap();
+    assert!(cold.status.is_success(), "{}", cold.status);
+    let file = std::env::temp_dir().join(format!("predgait-warm-{}.bin", std::process::id()));
+    let written = predgait_ocp::solution_file::Solution { x: cold.x.clone(), multipliers, objective_scaling: 1.0 };
+    predgait_ocp::solution_file::write(&file, &nlp, &written).unwrap();
+    let sol = predgait_ocp::solution_file::read(&file, &nlp).unwrap();
+    std::fs::remove_file(&file).ok();
+    let warm_opts = predgait_ipopt::SolverOptions { extra: predgait_ocp::solve::warm_start_options(), ..opts.clone() };
+    let (warm, _) = predgait_ocp::solve::solve_from(&mut nlp, sol.x, Some(&sol.multipliers), &warm_opts, |_| true).unwrap();
+    println!(
+        "cold {} iterations, objective {:.6}; warm {} iterations, objective {:.6}",
+        cold.iterations, cold.objective, warm.iterations, warm.objective
+    );
+    assert!(warm.status.is_success(), "{}", warm.status);
+    assert!(
+        warm.iterations <= 10 && warm.iterations * 5 < cold.iterations,
+        "warm start took {} iterations (cold {})",
+        warm.iterations,
+        cold.iterations
+    );
+    assert!((warm.objective - cold.objective).abs() < 1e-6 * cold.objective.abs(), "objective {} vs {}", warm.objective, cold.objective);
+    // Without the multipliers the same primal point needs more iterations:
+    // they carry the information a warm start adds.
+    let (primal_only, _) = predgait_ocp::solve::solve_from(&mut nlp, cold.x.clone(), None, &opts, |_| true).unwrap();
+    println!("primal point only: {} iterations", primal_only.iterations);
+    assert!(primal_only.iterations > warm.iterations, "{} vs {}", primal_only.iterations, warm.iterations);
+}

@@ -42,3 +42,25 @@ fn quasi_random_guess_is_predsims() {
     };
     check(&falisse, true);
 }
+
+/// `guess_pelvis_height` (PredSim's `S.subject.IG_pelvis_y`): the guess's
+/// pelvis height and the reference of the pelvis-height bounds; without it
+/// the model's standing height, where the lowest contact sphere sinks 3 mm.
+#[test]
+fn guess_pelvis_height_sets_the_guess_and_its_bounds() {
+    let model = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    let ty_of =
+        |nlp: &predgait_ocp::transcription::GaitNlp| nlp.dynamics.model.coordinates.iter().position(|c| c.name == "pelvis_ty").unwrap();
+    let standing =
+        build(predgait_model::load_model(&model).unwrap(), &SimulationSettings { mesh_intervals: 3, ..Default::default() }).unwrap();
+    let s = SimulationSettings { mesh_intervals: 3, guess_pelvis_height: Some(0.87), ..Default::default() };
+    let nlp = build(predgait_model::load_model(&model).unwrap(), &s).unwrap();
+    let (l, ty) = (nlp.layout, ty_of(&nlp));
+    let (lo, hi) = nlp.variable_bounds();
+    for p in 0..nlp.n_state_points() {
+        let v = nlp.state(p, l.q(ty));
+        assert_eq!(nlp.guess[v], 0.87);
+        assert!((lo[v] - 0.5 * 0.87).abs() < 1e-12 && (hi[v] - 1.2 * 0.87).abs() < 1e-12, "bounds [{}, {}]", lo[v], hi[v]);
+        assert!((standing.guess[standing.state(p, l.q(ty))] - 0.87).abs() > 0.01, "the default is not the standing height");
+    }
+}

@@ -29,10 +29,11 @@ struct Case {
 /// collocation points, in parallel) with each color's pass evaluating only
 /// the parts it reaches, against every part in every pass (same run,
 /// alternating, median of 7); and of one exact Hessian of the Lagrangian
-/// (median of 5).
+/// (median of 5), its muscle blocks through the whole point function against
+/// each muscle on its own inputs (alternating).
 fn jacobian_table(root: &Path) {
     let mut table = String::from(
-        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio | exact Hessian entries | exact Hessian (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio | exact Hessian entries | exact Hessian, muscles through the point function (ms) | exact Hessian, muscles from their own inputs (ms) | ratio |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let cases = [
         ("BCN_CP1, full cycle, 100 intervals", "../shared/models/cp/BCN_CP1_PredSim.osim", 100, false),
@@ -66,19 +67,28 @@ fn jacobian_table(root: &Path) {
         nlp.enable_exact_hessian().unwrap();
         let lambda = vec![1.0; nlp.n_constraints()];
         let mut hv = vec![0.0; nlp.hessian_structure().unwrap().len()];
-        let mut ht = Vec::new();
-        for _ in 0..5 {
+        // Alternating: the muscles' blocks through the whole point function
+        // (baseline) and from each muscle's own inputs; the values agree.
+        let mut ht = [Vec::new(), Vec::new()];
+        let mut hvs = [hv.clone(), hv.clone()];
+        for rep in 0..10 {
+            let direct = rep % 2 == 1;
+            nlp.use_direct_muscle_hessian(direct);
             let t = std::time::Instant::now();
             nlp.hessian_values(&x, 1.0, &lambda, &mut hv);
-            ht.push(t.elapsed().as_secs_f64() * 1e3);
+            ht[direct as usize].push(t.elapsed().as_secs_f64() * 1e3);
+            hvs[direct as usize].copy_from_slice(&hv);
         }
-        let hess = median(&mut ht);
+        let differ = hvs[0].iter().zip(&hvs[1]).map(|(a, b)| (a - b).abs() / (1.0 + a.abs())).fold(0.0, f64::max);
+        assert!(differ < 1e-9, "the two Hessian paths differ by {differ:e}");
+        let (hess_all, hess) = (median(&mut ht[0]), median(&mut ht[1]));
         table += &format!(
-            "| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} | {} | {hess:.1} |\n",
+            "| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} | {} | {hess_all:.1} | {hess:.1} | {:.2} |\n",
             nlp.n_variables(),
             nlp.sparsity.n_colors,
             full / masked,
-            hv.len()
+            hv.len(),
+            hess_all / hess
         );
         eprintln!("{}", table.lines().last().unwrap());
     }

@@ -102,6 +102,21 @@ impl PointLayout {
     }
 }
 
+/// Most coordinates one muscle may span (its surrogate's inputs).
+pub const MAX_SPANNED: usize = 12;
+
+/// One muscle's outputs at a collocation point ([`PointDynamics::eval_muscle`]).
+#[derive(Debug, Clone, Copy)]
+pub struct MuscleOutputs<T> {
+    pub hill_residual: T,
+    pub activation_rate_upper: T,
+    pub activation_rate_lower: T,
+    pub metabolic_rate: T,
+    pub tendon_force: T,
+    /// Moment arms about the spanned coordinates (first `coordinate_indices.len()`).
+    pub moment_arms: [T; MAX_SPANNED],
+}
+
 /// Everything needed to evaluate the point dynamics.
 pub struct PointDynamics {
     pub model: Model,
@@ -308,39 +323,58 @@ impl PointDynamics {
             }
             let s = &self.surrogates.muscles[m];
             let nc = s.coordinate_indices.len();
-            let mut qm = [T::zero(); 12];
-            let mut rm = [T::zero(); 12];
+            let (mut qm, mut qdm) = ([T::zero(); MAX_SPANNED], [T::zero(); MAX_SPANNED]);
             for (j, &c) in s.coordinate_indices.iter().enumerate() {
                 qm[j] = q[c];
+                qdm[j] = qd[c];
             }
-            let length = s.poly.length_and_moment_arms(&qm[..nc], &mut rm[..nc]);
-            let mut speed = T::zero();
+            let o = self.eval_muscle(m, &qm[..nc], &qdm[..nc], [x[l.a(m)], x[l.ft(m)], x[l.da(m)], x[l.dft(m)]]);
             for (j, &c) in s.coordinate_indices.iter().enumerate() {
-                speed -= rm[j] * qd[c];
+                tau[c] -= o.moment_arms[j] * o.tendon_force;
             }
-            let p = &self.muscles.params[m];
-            let (a, ft, da, dft) = (x[l.a(m)], x[l.ft(m)], x[l.da(m)], x[l.dft(m)]);
-            let o = mtu(p, a, ft, dft, length, speed);
-            for (j, &c) in s.coordinate_indices.iter().enumerate() {
-                tau[c] -= rm[j] * o.tendon_force;
-            }
-            out[l.out_hill(m)] = o.equilibrium_residual;
-            // Activation-rate bounds (De Groote 2016): with z = 0.5 + 1.5a,
-            // ȧ τ_act z − (1 − a) ≤ 0 and ȧ τ_deact / z + a ≥ 0.
-            let ad: &ActivationDynamics = &self.muscles.activation[m];
-            let z = a * 1.5 + 0.5;
-            out[l.out_act_hi(m)] = da * z * ad.activation_time_constant + a - 1.0;
-            out[l.out_act_lo(m)] = da * ad.deactivation_time_constant / z + a;
-            // Metabolic rate with activation standing in for excitation, as
-            // PredSim does in its cost (smooth; the excitation recovered from
-            // (a, ȧ) has a kink at ȧ = 0).
-            let e = a;
-            let r =
-                muscle_rates(&self.muscles.metabolics, &self.muscles.metabolic[m], &self.length_dependence, &o.metabolic_inputs(p, e, a));
-            out[l.out_edot(m)] = r.total;
+            out[l.out_hill(m)] = o.hill_residual;
+            out[l.out_act_hi(m)] = o.activation_rate_upper;
+            out[l.out_act_lo(m)] = o.activation_rate_lower;
+            out[l.out_edot(m)] = o.metabolic_rate;
         }
         for i in 0..nq {
             out[l.out_dyn(i)] = tau[i] / self.dynamics_scale;
+        }
+    }
+
+    /// Muscle `m` at a point from the coordinates it spans (`q`, `q̇` in the
+    /// order of its surrogate's `coordinate_indices`) and its own states and
+    /// controls `[a, F̃ᵀ, ȧ, dF̃ᵀ/dt]`: MTU length, speed and moment arms
+    /// from the surrogate, the De Groote 2016 MTU, the activation-rate
+    /// bounds and the metabolic rate. Its generalized forces are
+    /// −moment_arms[j] · tendon_force on the spanned coordinates.
+    pub fn eval_muscle<T: Scalar>(&self, m: usize, q: &[T], qd: &[T], [a, ft, da, dft]: [T; 4]) -> MuscleOutputs<T> {
+        let s = &self.surrogates.muscles[m];
+        let nc = s.coordinate_indices.len();
+        let mut moment_arms = [T::zero(); MAX_SPANNED];
+        let length = s.poly.length_and_moment_arms(&q[..nc], &mut moment_arms[..nc]);
+        let mut speed = T::zero();
+        for j in 0..nc {
+            speed -= moment_arms[j] * qd[j];
+        }
+        let p = &self.muscles.params[m];
+        let o = mtu(p, a, ft, dft, length, speed);
+        // Activation-rate bounds (De Groote 2016): with z = 0.5 + 1.5a,
+        // ȧ τ_act z − (1 − a) ≤ 0 and ȧ τ_deact / z + a ≥ 0.
+        let ad: &ActivationDynamics = &self.muscles.activation[m];
+        let z = a * 1.5 + 0.5;
+        // Metabolic rate with activation standing in for excitation, as
+        // PredSim does in its cost (smooth; the excitation recovered from
+        // (a, ȧ) has a kink at ȧ = 0).
+        let e = a;
+        let r = muscle_rates(&self.muscles.metabolics, &self.muscles.metabolic[m], &self.length_dependence, &o.metabolic_inputs(p, e, a));
+        MuscleOutputs {
+            hill_residual: o.equilibrium_residual,
+            activation_rate_upper: da * z * ad.activation_time_constant + a - 1.0,
+            activation_rate_lower: da * ad.deactivation_time_constant / z + a,
+            metabolic_rate: r.total,
+            tendon_force: o.tendon_force,
+            moment_arms,
         }
     }
 

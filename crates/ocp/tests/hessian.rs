@@ -74,6 +74,14 @@ fn check(path: &std::path::Path, settings: SimulationSettings) {
     let hs = nlp.hessian_structure().unwrap();
     let mut hv = vec![0.0; hs.len()];
     nlp.hessian_values(&x, sigma, &lambda, &mut hv);
+    // The muscles' blocks from their own inputs (default) equal those
+    // through the whole point function.
+    nlp.use_direct_muscle_hessian(false);
+    let mut through = vec![0.0; hs.len()];
+    nlp.hessian_values(&x, sigma, &lambda, &mut through);
+    nlp.use_direct_muscle_hessian(true);
+    let differ = hv.iter().zip(&through).map(|(a, b)| (a - b).abs() / (1.0 + a.abs())).fold(0.0, f64::max);
+    assert!(differ < 1e-12, "muscle blocks: the two paths differ by {differ:e}");
     let mut dense = vec![vec![0.0; n]; n];
     for (&(r, c), v) in hs.iter().zip(&hv) {
         assert!(r >= c, "upper-triangle entry ({r}, {c})");

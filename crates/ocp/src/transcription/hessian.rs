@@ -30,6 +30,9 @@ struct Block {
     a: Vec<usize>,
     b: Vec<usize>,
     diagonal: bool,
+    /// A muscle's block: the muscle and the positions of `a` and `b` in its
+    /// own inputs [a, F̃ᵀ, ȧ, dF̃ᵀ/dt, q spanned, q̇ spanned].
+    muscle: Option<(usize, Vec<usize>, Vec<usize>)>,
 }
 
 /// The Hessian's pattern: the passes per collocation point, the local
@@ -46,6 +49,10 @@ pub struct HessianPattern {
     /// Per collocation point: structure positions of the analytic
     /// diagonal cost entries (local input, position).
     diag_pos: Vec<Vec<(usize, usize)>>,
+    /// Muscle blocks from the muscle's own inputs ([`muscle_block`]; the
+    /// default) rather than through the whole point function with one part
+    /// masked in (the same values; the baseline of `bench_ocp -- jacobian`).
+    pub direct_muscles: bool,
     /// Per collocation point and state: positions of (t_f, rate variable)
     /// and, with a decay term, (t_f, state).
     defect_pos: Vec<Vec<(usize, Option<usize>)>>,
@@ -66,6 +73,14 @@ impl GaitNlp {
         }
     }
 
+    /// Evaluate the muscles' Hessian blocks from their own inputs (default)
+    /// or, `false`, through the whole point function (the baseline).
+    pub fn use_direct_muscle_hessian(&mut self, on: bool) {
+        if let Some(h) = self.hessian.as_mut() {
+            h.direct_muscles = on;
+        }
+    }
+
     /// Build the Hessian pattern (once; needed before `hessian_values`).
     pub fn enable_exact_hessian(&mut self) -> Result<(), String> {
         self.exact_hessian_supported()?;
@@ -81,7 +96,7 @@ impl GaitNlp {
         let cq = chunks(&qqd);
         for i in 0..cq.len() {
             for j in i..cq.len() {
-                blocks.push(Block { mask: skel_mask.clone(), a: cq[i].clone(), b: cq[j].clone(), diagonal: i == j });
+                blocks.push(Block { mask: skel_mask.clone(), a: cq[i].clone(), b: cq[j].clone(), diagonal: i == j, muscle: None });
             }
         }
         // Muscles: their own inputs and the coordinates they span.
@@ -94,10 +109,18 @@ impl GaitNlp {
                 .chain(span.iter().map(|&c| l.q(c)))
                 .chain(span.iter().map(|&c| l.qd(c)))
                 .collect();
-            let cm = chunks(&inputs);
+            let positions: Vec<usize> = (0..inputs.len()).collect();
+            let cm = chunks(&positions);
+            let global = |c: &[usize]| c.iter().map(|&p| inputs[p]).collect::<Vec<_>>();
             for i in 0..cm.len() {
                 for j in i..cm.len() {
-                    blocks.push(Block { mask: mask.clone(), a: cm[i].clone(), b: cm[j].clone(), diagonal: i == j });
+                    blocks.push(Block {
+                        mask: mask.clone(),
+                        a: global(&cm[i]),
+                        b: global(&cm[j]),
+                        diagonal: i == j,
+                        muscle: Some((m, cm[i].clone(), cm[j].clone())),
+                    });
                 }
             }
         }
@@ -142,7 +165,7 @@ impl GaitNlp {
                     .collect(),
             );
         }
-        self.hessian = Some(HessianPattern { blocks, structure, point_pos, qqdd_pos, diag_pos, defect_pos });
+        self.hessian = Some(HessianPattern { blocks, structure, point_pos, qqdd_pos, diag_pos, direct_muscles: true, defect_pos });
         Ok(())
     }
 
@@ -189,9 +212,20 @@ impl GaitNlp {
                     let lam = &lambda[rows[c]..rows[c] + nc];
                     let cf = obj_factor * b_weights[c % 3] * scale;
                     let mut values = Vec::new();
+                    for (v, &xi) in xh.iter_mut().zip(inp) {
+                        *v = Hd::from_re(xi);
+                    }
                     for b in &hp.blocks {
-                        for (v, &xi) in xh.iter_mut().zip(inp) {
-                            *v = Hd::from_re(xi);
+                        if let (Some((m, a_local, b_local)), true) = (&b.muscle, hp.direct_muscles) {
+                            let h = muscle_block(dynamics, *m, inp, a_local, b_local, lam, cf * k_met, p_met);
+                            for ia in 0..b.a.len() {
+                                for ib in 0..b.b.len() {
+                                    if !b.diagonal || ia >= ib {
+                                        values.push(h[(ia, ib)]);
+                                    }
+                                }
+                            }
+                            continue;
                         }
                         for (i, &j) in b.a.iter().enumerate() {
                             xh[j].eps1 = Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
@@ -200,6 +234,10 @@ impl GaitNlp {
                             xh[j].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
                         }
                         dynamics.eval_parts(xh, out, ws, Some(&b.mask));
+                        // Unseed for the next pass (the real parts stay).
+                        for &j in b.a.iter().chain(&b.b) {
+                            xh[j] = Hd::from_re(inp[j]);
+                        }
                         let mut phi = Hd::from_re(0.0);
                         for (r, &lr) in lam.iter().enumerate() {
                             if lr != 0.0 {
@@ -295,4 +333,51 @@ impl GaitNlp {
         self.hessian = Some(hp);
         self.eval_seconds += t0.elapsed().as_secs_f64();
     }
+}
+
+/// One muscle's block of the Hessian at a collocation point: Φₘ =
+/// λ_Hill·residual + λ·activation-rate bounds + Σⱼ λ_dyn,ⱼ·(−rⱼ F_T)/scale
+/// + c·Ėₘᵖ (the muscle's terms of the point's Lagrangian, as
+/// [`PointDynamics::eval_parts`] forms them), by hyper-duals over its own
+/// inputs only (ε₁ on positions `a`, ε₂ on `b`).
+#[allow(clippy::too_many_arguments)]
+fn muscle_block(
+    dynamics: &crate::point::PointDynamics,
+    m: usize,
+    inp: &[f64],
+    a: &[usize],
+    b: &[usize],
+    lam: &[f64],
+    c_met: f64,
+    p_met: i32,
+) -> nalgebra::SMatrix<f64, K, K> {
+    let l = dynamics.layout;
+    let span = &dynamics.surrogates.muscles[m].coordinate_indices;
+    let nc = span.len();
+    let mut local = [Hd::from_re(0.0); 4 + 2 * crate::point::MAX_SPANNED];
+    for (k, j) in [l.a(m), l.ft(m), l.da(m), l.dft(m)]
+        .into_iter()
+        .chain(span.iter().map(|&c| l.q(c)))
+        .chain(span.iter().map(|&c| l.qd(c)))
+        .enumerate()
+    {
+        local[k] = Hd::from_re(inp[j]);
+    }
+    for (i, &p) in a.iter().enumerate() {
+        local[p].eps1 = Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
+    }
+    for (i, &p) in b.iter().enumerate() {
+        local[p].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
+    }
+    let o = dynamics.eval_muscle(m, &local[4..4 + nc], &local[4 + nc..4 + 2 * nc], [local[0], local[1], local[2], local[3]]);
+    let mut phi = o.hill_residual * lam[l.out_hill(m)]
+        + o.activation_rate_upper * lam[l.out_act_hi(m)]
+        + o.activation_rate_lower * lam[l.out_act_lo(m)];
+    for (j, &c) in span.iter().enumerate() {
+        phi -= o.moment_arms[j] * o.tendon_force * (lam[l.out_dyn(c)] / dynamics.dynamics_scale);
+    }
+    if c_met != 0.0 {
+        phi += num_dual::DualNum::powi(&o.metabolic_rate, p_met) * c_met;
+    }
+    phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>)
 }

@@ -335,11 +335,12 @@ impl GaitNlp {
     }
 }
 
-/// One muscle's block of the Hessian at a collocation point: Φₘ =
+/// One muscle's block of the Hessian at a collocation point, of the
+/// muscle's terms of the point's Lagrangian as
+/// [`crate::point::PointDynamics::eval_parts`] forms them: Φₘ =
 /// λ_Hill·residual + λ·activation-rate bounds + Σⱼ λ_dyn,ⱼ·(−rⱼ F_T)/scale
-/// + c·Ėₘᵖ (the muscle's terms of the point's Lagrangian, as
-/// [`PointDynamics::eval_parts`] forms them), by hyper-duals over its own
-/// inputs only (ε₁ on positions `a`, ε₂ on `b`).
+/// plus c·Ėₘᵖ, by hyper-duals over its own inputs only (ε₁ on positions
+/// `a`, ε₂ on `b`).
 #[allow(clippy::too_many_arguments)]
 fn muscle_block(
     dynamics: &crate::point::PointDynamics,

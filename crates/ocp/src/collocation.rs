@@ -2,7 +2,7 @@
 //!
 //! Points τ₀ = 0 (interval start) and the Radau roots τ₁,₂ = (4 ∓ √6)/10,
 //! τ₃ = 1. The state is the Lagrange polynomial through the four points; its
-//! derivative at τⱼ (j = 1..3) is Σᵣ C[r][j] xᵣ / h, and integrals use the
+//! derivative at τⱼ (j = 1..3) is `Σᵣ C[r][j] xᵣ / h`, and integrals use the
 //! Radau quadrature weights B (Hairer & Wanner, Solving ODEs II, §IV.5).
 
 /// The collocation scheme.
@@ -10,7 +10,7 @@
 pub struct Radau3 {
     /// τ₀..τ₃ in [0, 1].
     pub tau: [f64; 4],
-    /// C[r][j]: derivative of the r-th Lagrange basis polynomial at τⱼ.
+    /// `C[r][j]`: derivative of the r-th Lagrange basis polynomial at τⱼ.
     pub c: [[f64; 4]; 4],
     /// Quadrature weights of the collocation points τ₁..τ₃.
     pub b: [f64; 3],

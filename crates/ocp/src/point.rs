@@ -347,7 +347,7 @@ impl PointDynamics {
     /// controls `[a, F̃ᵀ, ȧ, dF̃ᵀ/dt]`: MTU length, speed and moment arms
     /// from the surrogate, the De Groote 2016 MTU, the activation-rate
     /// bounds and the metabolic rate. Its generalized forces are
-    /// −moment_arms[j] · tendon_force on the spanned coordinates.
+    /// `−moment_arms[j] · tendon_force` on the spanned coordinates.
     pub fn eval_muscle<T: Scalar>(&self, m: usize, q: &[T], qd: &[T], [a, ft, da, dft]: [T; 4]) -> MuscleOutputs<T> {
         let s = &self.surrogates.muscles[m];
         let nc = s.coordinate_indices.len();

@@ -831,6 +831,9 @@ fn solve_guess(
     let warm = match solution_file_of(guess_arg) {
         Some(file) => {
             let sol = predgait_ocp::solution_file::read(&file, &nlp)?;
+            if let (Some(n_old), false) = (sol.interpolated_from, quiet) {
+                eprintln!("{}: solution on {n_old} intervals, interpolated onto {}", file.display(), s.mesh_intervals);
+            }
             nlp.guess = sol.x.clone();
             Some(sol)
         }
@@ -859,9 +862,10 @@ fn solve_guess(
     if ip.predsim_objective_scaling && !ip.options.iter().any(|(k, _)| k == "obj_scaling_factor") {
         let start = nlp.guess.clone();
         // Continuing a solution: the factor its solve had (the same problem).
+        // (On another mesh, the gradient's entries change: computed anew.)
         objective_scaling = match &warm {
-            Some(sol) => sol.objective_scaling,
-            None => predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start),
+            Some(sol) if sol.interpolated_from.is_none() => sol.objective_scaling,
+            _ => predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start),
         };
         if !quiet {
             eprintln!("objective scaling (PredSim's form): {objective_scaling:.4e}");
@@ -888,7 +892,7 @@ fn solve_guess(
     // Interrupted: keep the best iterate seen.
     let x = if r.status.is_success() { r.x.clone() } else { r.best_x.clone().or(r.last_iterate.clone()).unwrap_or(r.x.clone()) };
     // IPOPT's final primal–dual point (also when stopped), to continue from.
-    let solution = predgait_ocp::solution_file::Solution { x: r.x.clone(), multipliers, objective_scaling };
+    let solution = predgait_ocp::solution_file::Solution { x: r.x.clone(), multipliers, objective_scaling, interpolated_from: None };
     predgait_ocp::solution_file::write(&out.join("solution.bin"), &nlp, &solution)?;
     let tr = trajectories(&nlp, &x);
     write_trajectories(&nlp, &tr, out).map_err(|e| format!("{}: {e}", out.display()))?;

@@ -389,11 +389,20 @@ fn a_run_continues_from_an_earlier_solution() {
     assert!(worst < 1e-12, "multipliers changed by {worst:e}");
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(again.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["guess"], first.to_str().unwrap());
-    // The file itself works as well; another mesh is refused.
+    // The file itself works as well, on another mesh too (interpolated);
+    // the other cycle (half instead of full) is refused.
     let file = first.join("solution.bin");
+    let (code, err) =
+        simulate(&["--mesh", "7", "--max-iter", "0", "--guess", file.to_str().unwrap(), "--out", dir.join("finer").to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("solution on 4 intervals, interpolated onto 7"), "{err}");
+    let cfg = dir.join("full.toml");
+    std::fs::write(&cfg, "[simulation]\ngait_cycle = \"half\"\n").unwrap();
     let (code, err) = simulate(&[
+        "--config",
+        cfg.to_str().unwrap(),
         "--mesh",
-        "5",
+        "4",
         "--max-iter",
         "0",
         "--quiet",
@@ -403,6 +412,6 @@ fn a_run_continues_from_an_earlier_solution() {
         dir.join("bad").to_str().unwrap(),
     ]);
     assert_ne!(code, 0);
-    assert!(err.contains("solution.bin") && err.contains("mesh_intervals is 4 in the file, 5 in the problem"), "{err}");
+    assert!(err.contains("solution.bin") && err.contains("half_cycle"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,8 +1,9 @@
 //! `solution.bin`: a primal–dual point written and read back bit for bit;
 //! a file of another problem, a truncated file and a file of another kind
-//! are errors naming the file and what differs.
+//! are errors naming the file and what differs; a solution on another mesh
+//! is interpolated (exactly for polynomials of the collocation's degree).
 use predgait_ocp::setup::{build, SimulationSettings};
-use predgait_ocp::solution_file::{read, write, Multipliers, Solution};
+use predgait_ocp::solution_file::{interpolate, read, write, Multipliers, Solution};
 use predgait_ocp::transcription::GaitNlp;
 use std::path::PathBuf;
 
@@ -21,6 +22,7 @@ fn solution(nlp: &GaitNlp) -> Solution {
         x: v(n, 0.1),
         multipliers: Multipliers { lambda: v(m, 0.2), z_lower: v(n, 0.3), z_upper: v(n, 0.4) },
         objective_scaling: 6.2e-3,
+        interpolated_from: None,
     }
 }
 
@@ -46,8 +48,6 @@ fn another_problem_is_refused() {
     let p = nlp(4, true);
     let file = temp("other.bin");
     write(&file, &p, &solution(&p)).unwrap();
-    let err = read(&file, &nlp(5, true)).unwrap_err();
-    assert!(err.contains("other.bin") && err.contains("mesh_intervals is 4 in the file, 5 in the problem"), "{err}");
     let err = read(&file, &nlp(4, false)).unwrap_err();
     assert!(err.contains("half_cycle is true in the file, false in the problem"), "{err}");
     // A model with other muscles: the first that differs is named.
@@ -77,4 +77,85 @@ fn damaged_files_are_refused() {
     assert!(err.contains("damaged.bin") && err.contains("not a predgait solution file"), "{err}");
     std::fs::write(&file, "no newline").unwrap();
     assert!(read(&file, &p).unwrap_err().contains("not a predgait solution file"));
+}
+
+/// Onto another mesh: states that are cubic in time and controls and
+/// multipliers that are quadratic come out exact (the collocation
+/// polynomials reproduce them); point multipliers scale with the interval
+/// length, the periodicity/speed ones and the duration are kept; per-interval
+/// controls take the old interval's value at the new interval's midpoint.
+#[test]
+fn another_mesh_is_interpolated() {
+    let (coarse, fine) = (nlp(4, true), nlp(7, true));
+    let (ns, nu, nc) = (coarse.layout.n_states(), coarse.layout.n_controls(), coarse.layout.n_constraints());
+    let tau = coarse.radau.tau;
+    let time = |p: usize, n: usize| if p == 0 { 0.0 } else { (((p - 1) / 3) as f64 + tau[(p - 1) % 3 + 1]) / n as f64 };
+    let cubic = |i: usize, t: f64| 0.3 + 0.1 * i as f64 - 1.7 * t + 0.9 * t * t + 0.4 * t * t * t;
+    let quad = |i: usize, t: f64| 1.0 + 0.01 * i as f64 + 2.0 * t - 3.0 * t * t;
+    let fill = |p: &GaitNlp, scale: f64| {
+        let n_mesh = p.settings.mesh_intervals;
+        let mut s = solution(p);
+        for pt in 0..p.n_state_points() {
+            for i in 0..ns {
+                let v = p.state(pt, i);
+                s.x[v] = cubic(i, time(pt, n_mesh));
+                s.multipliers.z_lower[v] = scale * quad(i, time(pt, n_mesh)).abs();
+            }
+        }
+        for c in 0..p.n_collocation() {
+            for i in 0..nu {
+                if !p.per_interval_control(i) {
+                    s.x[p.control(c, i)] = quad(i, time(c + 1, n_mesh));
+                } else {
+                    // The interval's value in its first point's slot; the others are unused (0).
+                    s.x[p.control(c, i) + (c % 3) * nu] = if c % 3 == 0 { (c / 3) as f64 } else { 0.0 };
+                }
+            }
+            for r in 0..nc + ns {
+                s.multipliers.lambda[c * (nc + ns) + r] = scale * quad(r, time(c + 1, n_mesh));
+            }
+        }
+        s
+    };
+    let from = fill(&coarse, 1.0);
+    let to = interpolate(&from, 4, &fine);
+    let expect = fill(&fine, 4.0 / 7.0);
+    assert_eq!(to.interpolated_from, Some(4));
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * (1.0 + b.abs());
+    for pt in 0..fine.n_state_points() {
+        for i in 0..ns {
+            let v = fine.state(pt, i);
+            assert!(close(to.x[v], expect.x[v]), "state {i} at point {pt}: {} vs {}", to.x[v], expect.x[v]);
+        }
+    }
+    for c in 0..fine.n_collocation() {
+        for i in 0..nu {
+            let v = fine.control(c, i);
+            if !fine.per_interval_control(i) {
+                assert!(close(to.x[v], expect.x[v]), "control {i} at point {c}");
+            } else if c % 3 == 0 {
+                // New interval k's midpoint (k + 0.5)/7 lies in old interval floor(4 (k + 0.5)/7).
+                assert_eq!(to.x[v], ((4.0 * ((c / 3) as f64 + 0.5) / 7.0).floor()), "per-interval control {i} at point {c}");
+            }
+        }
+        for r in 0..nc + ns {
+            let k = c * (nc + ns) + r;
+            assert!(close(to.multipliers.lambda[k], expect.multipliers.lambda[k]), "row {r} at point {c}");
+        }
+    }
+    for pt in 0..fine.n_state_points() {
+        let v = fine.state(pt, 0);
+        assert!(close(to.multipliers.z_lower[v], expect.multipliers.z_lower[v]), "z_lower at point {pt}");
+    }
+    let (m_old, m_new) = (coarse.n_constraints(), fine.n_constraints());
+    assert_eq!(to.multipliers.lambda[m_new - ns..], from.multipliers.lambda[m_old - ns..]);
+    assert_eq!(to.x[fine.final_time()], from.x[coarse.final_time()]);
+    // Through the file: read() interpolates a solution of another mesh.
+    let file = temp("coarse.bin");
+    write(&file, &coarse, &from).unwrap();
+    let read_back = read(&file, &fine).unwrap();
+    assert_eq!(read_back.x, to.x);
+    // The same mesh: the identity.
+    let same = interpolate(&from, 4, &coarse);
+    assert!(same.x.iter().zip(&from.x).all(|(a, b)| close(*a, *b)));
 }

@@ -27,6 +27,9 @@ struct IpoptSettings {
     /// PredSim's form of it (`objective_scaling = "predsim"`), instead of
     /// leaving IPOPT to scale predgait's form (`"ipopt"`).
     predsim_objective_scaling: bool,
+    /// Coarser meshes solved first, each from the previous solution (the
+    /// first from the guess), the problem's mesh last from the finest.
+    mesh_continuation: Vec<usize>,
 }
 
 fn num(v: &toml::Value, key: &str, file: &str) -> Result<f64, String> {
@@ -188,6 +191,14 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
                 ("ipopt", "options") => ip.options = ipopt_options(v, &file)?,
                 ("ipopt", "log") => ip.log = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?,
+                ("ipopt", "mesh_continuation") => {
+                    let bad = || format!("{file}: {k}: expected a list of mesh-interval counts, e.g. [10], found {v}");
+                    let list = v.as_array().ok_or_else(bad)?;
+                    ip.mesh_continuation = list
+                        .iter()
+                        .map(|n| n.as_integer().filter(|&n| n > 0).map(|n| n as usize).ok_or_else(bad))
+                        .collect::<Result<_, _>>()?;
+                }
                 ("ipopt", "objective_scaling") => {
                     ip.predsim_objective_scaling = match v.as_str() {
                         Some("predsim") => true,
@@ -533,6 +544,9 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if ip.log {
         out += "log = true\n";
     }
+    if !ip.mesh_continuation.is_empty() {
+        out += &format!("mesh_continuation = {:?}\n", ip.mesh_continuation);
+    }
     if !ip.options.is_empty() {
         out += "\n[ipopt.options]\n";
         for (k, v) in &ip.options {
@@ -607,6 +621,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         exact_hessian: false,
         log: false,
         predsim_objective_scaling: false,
+        mesh_continuation: Vec::new(),
     };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
@@ -812,8 +827,53 @@ fn solution_file_of(guess: &str) -> Option<PathBuf> {
     (p.extension().and_then(|e| e.to_str()) == Some("bin")).then(|| p.to_path_buf())
 }
 
-/// Solve from one initial guess and write every output file into `out`.
+/// [`solve_guess`], first on the coarser meshes of `mesh_continuation`
+/// (each into `out/mesh-N/`, each from the previous solution, the first from
+/// the guess), then on the problem's mesh from the last of them; summary.json
+/// lists the stages and their total time.
 fn solve_guess(
+    model_path: &Path,
+    s: &SimulationSettings,
+    ip: &IpoptSettings,
+    guess_arg: &str,
+    guess: &Guess,
+    out: &Path,
+    quiet: bool,
+) -> Result<serde_json::Value, String> {
+    if ip.mesh_continuation.is_empty() {
+        return solve_on_mesh(model_path, s, ip, guess_arg, guess, out, quiet);
+    }
+    let single = IpoptSettings { mesh_continuation: Vec::new(), options: ip.options.clone(), mu_strategy: ip.mu_strategy.clone(), ..*ip };
+    let (mut from, mut from_data) = (guess_arg.to_string(), guess.clone());
+    let mut stages = Vec::new();
+    for &n in &ip.mesh_continuation {
+        let dir = out.join(format!("mesh-{n}"));
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        if !quiet {
+            eprintln!("mesh continuation: {n} intervals into {}", dir.display());
+        }
+        let coarse = SimulationSettings { mesh_intervals: n, ..s.clone() };
+        let v = solve_on_mesh(model_path, &coarse, &single, &from, &from_data, &dir, quiet)?;
+        stages.push(json!({"mesh_intervals": n, "folder": dir.display().to_string(), "status": v["status"], "iterations": v["iterations"], "solve_seconds": v["solve_seconds"]}));
+        (from, from_data) = (dir.display().to_string(), Guess::QuasiRandom);
+    }
+    if !quiet {
+        eprintln!("mesh continuation: {} intervals from {from}", s.mesh_intervals);
+    }
+    let mut summary = solve_on_mesh(model_path, s, &single, &from, &from_data, out, quiet)?;
+    let total: f64 = stages.iter().chain([&summary]).filter_map(|v| v["solve_seconds"].as_f64()).sum();
+    summary["guess"] = json!(guess_arg);
+    summary["mesh_continuation"] = json!(stages);
+    summary["total_solve_seconds"] = json!(total);
+    // The settings that repeat the whole run, stages included.
+    std::fs::write(out.join("settings.toml"), settings_toml(s, ip, model_path, guess_arg)).map_err(|e| e.to_string())?;
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?)
+        .map_err(|e| e.to_string())?;
+    Ok(summary)
+}
+
+/// Solve from one initial guess and write every output file into `out`.
+fn solve_on_mesh(
     model_path: &Path,
     s: &SimulationSettings,
     ip: &IpoptSettings,
@@ -862,10 +922,12 @@ fn solve_guess(
     if ip.predsim_objective_scaling && !ip.options.iter().any(|(k, _)| k == "obj_scaling_factor") {
         let start = nlp.guess.clone();
         // Continuing a solution: the factor its solve had (the same problem).
-        // (On another mesh, the gradient's entries change: computed anew.)
+        // (On another mesh: rescaled, as the gradient's entries scale with
+        // the interval length; at the quasi-random guess the factor is
+        // 3.1e-2 on 10 intervals and 6.2e-3 on 50.)
         objective_scaling = match &warm {
-            Some(sol) if sol.interpolated_from.is_none() => sol.objective_scaling,
-            _ => predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start),
+            Some(sol) => sol.objective_scaling * sol.interpolated_from.map_or(1.0, |n| n as f64 / s.mesh_intervals as f64),
+            None => predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start),
         };
         if !quiet {
             eprintln!("objective scaling (PredSim's form): {objective_scaling:.4e}");

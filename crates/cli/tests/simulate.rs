@@ -415,3 +415,35 @@ fn a_run_continues_from_an_earlier_solution() {
     assert!(err.contains("solution.bin") && err.contains("half_cycle"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `[ipopt] mesh_continuation = [N, …]`: the coarser meshes first (each in
+/// DIR/mesh-N/, each from the previous solution), the problem's mesh last;
+/// summary.json lists the stages and their total time.
+#[test]
+fn mesh_continuation_solves_the_coarse_meshes_first() {
+    let dir = std::env::temp_dir().join(format!("predgait-sim-cont-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("cont.toml");
+    std::fs::write(&cfg, "[ipopt]\nmesh_continuation = [2, 3]\n").unwrap();
+    let out = dir.join("out");
+    let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "2", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("interpolated onto 3") && err.contains("interpolated onto 4"), "{err}");
+    check_outputs(&out.join("mesh-2"), 2);
+    check_outputs(&out.join("mesh-3"), 3);
+    check_outputs(&out, 4);
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["guess"], "quasi-random");
+    let stages = s["mesh_continuation"].as_array().unwrap();
+    assert_eq!(stages.iter().map(|v| v["mesh_intervals"].as_u64().unwrap()).collect::<Vec<_>>(), [2, 3]);
+    let total = s["total_solve_seconds"].as_f64().unwrap();
+    let parts: f64 = stages.iter().map(|v| v["solve_seconds"].as_f64().unwrap()).sum::<f64>() + s["solve_seconds"].as_f64().unwrap();
+    assert!((total - parts).abs() < 1e-9, "{total} vs {parts}");
+    let settings = std::fs::read_to_string(out.join("settings.toml")).unwrap();
+    assert!(settings.contains("mesh_continuation = [2, 3]") && settings.contains("# guess = \"quasi-random\""), "{settings}");
+    std::fs::write(&cfg, "[ipopt]\nmesh_continuation = [0]\n").unwrap();
+    let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cont.toml") && err.contains("ipopt.mesh_continuation"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -676,7 +676,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
     let quiet = args.flag("quiet");
     if guesses.len() == 1 {
-        let summary = solve_guess(&model_path, &s, &ip, &guesses[0], &guess_data[0], &out, quiet)?;
+        let summary = solve_guess(&model_path, &s, &ip, &guesses[0], &guess_data[0], &out, quiet, &args)?;
         print_outcome(&model_path, &summary, &out);
         return Ok(());
     }
@@ -695,7 +695,8 @@ pub fn run(argv: &[String]) -> Result<(), String> {
                 if i >= guesses.len() {
                     break;
                 }
-                let r = solve_guess_in_child(&exe, &model_path, &s, &ip, &guesses[i], &dirs[i], i + 1, quiet, &args);
+                let r =
+                    solve_guess_in_child(&exe, &model_path, &s, &ip, &guesses[i], &dirs[i], &format!("[guess {}] ", i + 1), quiet, &args);
                 *results[i].lock().unwrap() = Some(r);
             });
         }
@@ -744,7 +745,7 @@ fn solve_guess_in_child(
     ip: &IpoptSettings,
     guess: &str,
     dir: &Path,
-    k: usize,
+    label: &str,
     quiet: bool,
     args: &Args,
 ) -> Result<serde_json::Value, String> {
@@ -765,10 +766,9 @@ fn solve_guess_in_child(
         .stderr(std::process::Stdio::piped())
         .spawn()
         .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
-    let label = format!("[guess {k}] ");
     let (stdout, stderr) = (child.stdout.take().expect("piped"), child.stderr.take().expect("piped"));
     let last_err = std::thread::scope(|scope| {
-        let l = &label;
+        let l = label;
         scope.spawn(move || {
             for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
                 println!("{l}{line}");
@@ -827,10 +827,13 @@ fn solution_file_of(guess: &str) -> Option<PathBuf> {
     (p.extension().and_then(|e| e.to_str()) == Some("bin")).then(|| p.to_path_buf())
 }
 
-/// [`solve_guess`], first on the coarser meshes of `mesh_continuation`
-/// (each into `out/mesh-N/`, each from the previous solution, the first from
-/// the guess), then on the problem's mesh from the last of them; summary.json
-/// lists the stages and their total time.
+/// [`solve_on_mesh`], first on the coarser meshes of `mesh_continuation`
+/// (each into `out/mesh-N/` by a child `predgait simulate`, each from the
+/// previous solution, the first from the guess), then here on the
+/// problem's mesh from the last of them; summary.json lists the stages and
+/// their total time. (A second IPOPT solve in one process took another path
+/// than the same solve in a fresh process, and 20 % longer per iteration.)
+#[allow(clippy::too_many_arguments)]
 fn solve_guess(
     model_path: &Path,
     s: &SimulationSettings,
@@ -839,28 +842,29 @@ fn solve_guess(
     guess: &Guess,
     out: &Path,
     quiet: bool,
+    args: &Args,
 ) -> Result<serde_json::Value, String> {
     if ip.mesh_continuation.is_empty() {
         return solve_on_mesh(model_path, s, ip, guess_arg, guess, out, quiet);
     }
     let single = IpoptSettings { mesh_continuation: Vec::new(), options: ip.options.clone(), mu_strategy: ip.mu_strategy.clone(), ..*ip };
-    let (mut from, mut from_data) = (guess_arg.to_string(), guess.clone());
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find the predgait executable: {e}"))?;
+    let mut from = guess_arg.to_string();
     let mut stages = Vec::new();
     for &n in &ip.mesh_continuation {
         let dir = out.join(format!("mesh-{n}"));
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         if !quiet {
             eprintln!("mesh continuation: {n} intervals into {}", dir.display());
         }
         let coarse = SimulationSettings { mesh_intervals: n, ..s.clone() };
-        let v = solve_on_mesh(model_path, &coarse, &single, &from, &from_data, &dir, quiet)?;
+        let v = solve_guess_in_child(&exe, model_path, &coarse, &single, &from, &dir, &format!("[mesh {n}] "), quiet, args)?;
         stages.push(json!({"mesh_intervals": n, "folder": dir.display().to_string(), "status": v["status"], "iterations": v["iterations"], "solve_seconds": v["solve_seconds"]}));
-        (from, from_data) = (dir.display().to_string(), Guess::QuasiRandom);
+        from = dir.display().to_string();
     }
     if !quiet {
         eprintln!("mesh continuation: {} intervals from {from}", s.mesh_intervals);
     }
-    let mut summary = solve_on_mesh(model_path, s, &single, &from, &from_data, out, quiet)?;
+    let mut summary = solve_on_mesh(model_path, s, &single, &from, &Guess::QuasiRandom, out, quiet)?;
     let total: f64 = stages.iter().chain([&summary]).filter_map(|v| v["solve_seconds"].as_f64()).sum();
     summary["guess"] = json!(guess_arg);
     summary["mesh_continuation"] = json!(stages);

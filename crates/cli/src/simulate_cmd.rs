@@ -832,7 +832,8 @@ fn solution_file_of(guess: &str) -> Option<PathBuf> {
 /// previous solution, the first from the guess), then here on the
 /// problem's mesh from the last of them; summary.json lists the stages and
 /// their total time. (A second IPOPT solve in one process took another path
-/// than the same solve in a fresh process, and 20 % longer per iteration.)
+/// than the same solve in a fresh process, 2.6 instead of 1.9 s per
+/// iteration for Falisse_et_al_2022 on 50 intervals.)
 #[allow(clippy::too_many_arguments)]
 fn solve_guess(
     model_path: &Path,

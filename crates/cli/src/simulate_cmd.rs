@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// IPOPT settings of a run.
+#[derive(Clone)]
 struct IpoptSettings {
     tol: f64,
     /// IPOPT's constr_viol_tol (its default 1e-4; PredSim sets 1e-6).
@@ -848,7 +849,7 @@ fn solve_guess(
     if ip.mesh_continuation.is_empty() {
         return solve_on_mesh(model_path, s, ip, guess_arg, guess, out, quiet);
     }
-    let single = IpoptSettings { mesh_continuation: Vec::new(), options: ip.options.clone(), mu_strategy: ip.mu_strategy.clone(), ..*ip };
+    let single = IpoptSettings { mesh_continuation: Vec::new(), ..ip.clone() };
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the predgait executable: {e}"))?;
     let mut from = guess_arg.to_string();
     let mut stages = Vec::new();

@@ -926,14 +926,16 @@ fn solve_on_mesh(
     // The factor handed to IPOPT on top of its own gradient-based scaling.
     let mut objective_scaling = 1.0;
     if ip.predsim_objective_scaling && !ip.options.iter().any(|(k, _)| k == "obj_scaling_factor") {
-        let start = nlp.guess.clone();
         // Continuing a solution: the factor its solve had (the same problem).
         // (On another mesh: rescaled, as the gradient's entries scale with
         // the interval length; at the quasi-random guess the factor is
         // 3.1e-2 on 10 intervals and 6.2e-3 on 50.)
         objective_scaling = match &warm {
             Some(sol) => sol.objective_scaling * sol.interpolated_from.map_or(1.0, |n| n as f64 / s.mesh_intervals as f64),
-            None => predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start),
+            None => {
+                let start = nlp.guess.clone();
+                predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start)
+            }
         };
         if !quiet {
             eprintln!("objective scaling (PredSim's form): {objective_scaling:.4e}");

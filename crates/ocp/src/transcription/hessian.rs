@@ -104,11 +104,7 @@ impl GaitNlp {
             let mut mask = EvalMask { skeleton: false, muscles: vec![false; nm] };
             mask.muscles[m] = true;
             let span = &self.dynamics.surrogates.muscles[m].coordinate_indices;
-            let inputs: Vec<usize> = [l.a(m), l.ft(m), l.da(m), l.dft(m)]
-                .into_iter()
-                .chain(span.iter().map(|&c| l.q(c)))
-                .chain(span.iter().map(|&c| l.qd(c)))
-                .collect();
+            let inputs = muscle_inputs(&l, m, span);
             let positions: Vec<usize> = (0..inputs.len()).collect();
             let cm = chunks(&positions);
             let global = |c: &[usize]| c.iter().map(|&p| inputs[p]).collect::<Vec<_>>();
@@ -216,50 +212,12 @@ impl GaitNlp {
                         *v = Hd::from_re(xi);
                     }
                     for b in &hp.blocks {
-                        if let (Some((m, a_local, b_local)), true) = (&b.muscle, hp.direct_muscles) {
-                            let h = muscle_block(dynamics, *m, inp, a_local, b_local, lam, cf * k_met, p_met);
-                            for ia in 0..b.a.len() {
-                                for ib in 0..b.b.len() {
-                                    if !b.diagonal || ia >= ib {
-                                        values.push(h[(ia, ib)]);
-                                    }
-                                }
+                        let h = match (&b.muscle, hp.direct_muscles) {
+                            (Some((m, a_local, b_local)), true) => {
+                                muscle_block(dynamics, *m, inp, a_local, b_local, lam, cf * k_met, p_met)
                             }
-                            continue;
-                        }
-                        for (i, &j) in b.a.iter().enumerate() {
-                            xh[j].eps1 = Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
-                        }
-                        for (i, &j) in b.b.iter().enumerate() {
-                            xh[j].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
-                        }
-                        dynamics.eval_parts(xh, out, ws, Some(&b.mask));
-                        // Unseed for the next pass (the real parts stay).
-                        for &j in b.a.iter().chain(&b.b) {
-                            xh[j] = Hd::from_re(inp[j]);
-                        }
-                        let mut phi = Hd::from_re(0.0);
-                        for (r, &lr) in lam.iter().enumerate() {
-                            if lr != 0.0 {
-                                phi += out[r] * lr;
-                            }
-                        }
-                        if cf != 0.0 {
-                            let mut cost = Hd::from_re(0.0);
-                            for m in 0..nm {
-                                if b.mask.muscles[m] {
-                                    cost += num_dual::DualNum::powi(&out[l.out_edot(m)], p_met) * k_met;
-                                }
-                            }
-                            if b.mask.skeleton {
-                                for i in 0..nq {
-                                    let t = out[l.out_tp(i)];
-                                    cost += t * t * c_tp[i];
-                                }
-                            }
-                            phi += cost * cf;
-                        }
-                        let h = phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>);
+                            _ => skeleton_block(dynamics, b, inp, xh, out, ws, lam, cf, k_met, p_met, &c_tp),
+                        };
                         for ia in 0..b.a.len() {
                             for ib in 0..b.b.len() {
                                 if !b.diagonal || ia >= ib {
@@ -356,12 +314,7 @@ fn muscle_block(
     let span = &dynamics.surrogates.muscles[m].coordinate_indices;
     let nc = span.len();
     let mut local = [Hd::from_re(0.0); 4 + 2 * crate::point::MAX_SPANNED];
-    for (k, j) in [l.a(m), l.ft(m), l.da(m), l.dft(m)]
-        .into_iter()
-        .chain(span.iter().map(|&c| l.q(c)))
-        .chain(span.iter().map(|&c| l.qd(c)))
-        .enumerate()
-    {
+    for (k, j) in muscle_inputs(&l, m, span).into_iter().enumerate() {
         local[k] = Hd::from_re(inp[j]);
     }
     for (i, &p) in a.iter().enumerate() {
@@ -381,4 +334,65 @@ fn muscle_block(
         phi += num_dual::DualNum::powi(&o.metabolic_rate, p_met) * c_met;
     }
     phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>)
+}
+
+/// A block of the point's Lagrangian by hyper-duals through the point
+/// function, with the parts of `b.mask` evaluated (the skeleton's blocks;
+/// with `direct_muscles` off, the muscles' too): `xh` holds the point's
+/// inputs as real parts and is left so.
+#[allow(clippy::too_many_arguments)]
+fn skeleton_block(
+    dynamics: &crate::point::PointDynamics,
+    b: &Block,
+    inp: &[f64],
+    xh: &mut [Hd],
+    out: &mut [Hd],
+    ws: &mut Workspace<Hd>,
+    lam: &[f64],
+    cf: f64,
+    k_met: f64,
+    p_met: i32,
+    c_tp: &[f64],
+) -> nalgebra::SMatrix<f64, K, K> {
+    let l = dynamics.layout;
+    let (nq, nm) = (l.nq, l.nm);
+    for (i, &j) in b.a.iter().enumerate() {
+        xh[j].eps1 = Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
+    }
+    for (i, &j) in b.b.iter().enumerate() {
+        xh[j].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
+    }
+    dynamics.eval_parts(xh, out, ws, Some(&b.mask));
+    // Unseed for the next pass (the real parts stay).
+    for &j in b.a.iter().chain(&b.b) {
+        xh[j] = Hd::from_re(inp[j]);
+    }
+    let mut phi = Hd::from_re(0.0);
+    for (r, &lr) in lam.iter().enumerate() {
+        if lr != 0.0 {
+            phi += out[r] * lr;
+        }
+    }
+    if cf != 0.0 {
+        let mut cost = Hd::from_re(0.0);
+        for m in 0..nm {
+            if b.mask.muscles[m] {
+                cost += num_dual::DualNum::powi(&out[l.out_edot(m)], p_met) * k_met;
+            }
+        }
+        if b.mask.skeleton {
+            for i in 0..nq {
+                let t = out[l.out_tp(i)];
+                cost += t * t * c_tp[i];
+            }
+        }
+        phi += cost * cf;
+    }
+    phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>)
+}
+
+/// A muscle's own point inputs, in the order of its Hessian blocks:
+/// [a, F̃ᵀ, ȧ, dF̃ᵀ/dt, q spanned, q̇ spanned].
+fn muscle_inputs(l: &crate::point::PointLayout, m: usize, span: &[usize]) -> Vec<usize> {
+    [l.a(m), l.ft(m), l.da(m), l.dft(m)].into_iter().chain(span.iter().map(|&c| l.q(c))).chain(span.iter().map(|&c| l.qd(c))).collect()
 }

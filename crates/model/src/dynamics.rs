@@ -68,13 +68,29 @@ pub fn inverse_dynamics_after_kinematics<T: Scalar>(
     data: &mut DynamicsData<T>,
     tau: &mut [T],
 ) {
+    inverse_dynamics_subset(model, external, data, tau, None)
+}
+
+/// [`inverse_dynamics_after_kinematics`] with only the wrenches of the
+/// bodies `subset.term` marks (kinematics computed for `subset`, see
+/// [`crate::kinematics::forward_kinematics_subset`]): τ = Σ_b J_bᵀ w_b over
+/// those bodies, so that λᵀτ is the sum of their virtual powers
+/// V_b(λ)ᵀ w_b. Coordinates of joints outside `subset.joint` get τ = 0;
+/// `external` must act on term bodies only.
+pub fn inverse_dynamics_subset<T: Scalar>(
+    model: &Model,
+    external: &[ExternalForce<T>],
+    data: &mut DynamicsData<T>,
+    tau: &mut [T],
+    subset: Option<&crate::kinematics::BodySubset>,
+) {
     assert_eq!(tau.len(), model.n_coordinates(), "tau has the wrong length");
     let g = Vec3::<T>::from_f64(model.gravity);
     let kin = &data.kin;
     for (b, body) in model.bodies.iter().enumerate() {
-        if b == 0 {
-            data.force[0] = Vec3::zero();
-            data.moment[0] = Vec3::zero();
+        if b == 0 || subset.is_some_and(|s| !s.term[b]) {
+            data.force[b] = Vec3::zero();
+            data.moment[b] = Vec3::zero();
             continue;
         }
         let x = &kin.x_ground[b];
@@ -96,6 +112,13 @@ pub fn inverse_dynamics_after_kinematics<T: Scalar>(
     }
     // Leaves to root: add each subtree's wrench to its parent's.
     for (ji, joint) in model.joints.iter().enumerate().rev() {
+        if subset.is_some_and(|s| !s.joint[ji]) {
+            // No term body below: nothing to carry, and no kinematics here.
+            for &ci in &joint.coordinates {
+                tau[ci] = T::zero();
+            }
+            continue;
+        }
         let b = joint.child;
         let (f, m) = (data.force[b], data.moment[b]);
         let o = kin.joint_origin[ji];

@@ -74,9 +74,50 @@ pub enum Stage {
     Acceleration,
 }
 
+/// Part of the tree for evaluations that need only some bodies (one block
+/// of a Hessian): `term[b]` marks the bodies whose inertial wrench and
+/// applied forces count in inverse dynamics, `joint[j]` the joints whose
+/// kinematics are computed (those between ground and a term body or a body
+/// whose kinematics are needed otherwise, e.g. for a distance).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodySubset {
+    pub term: Vec<bool>,
+    pub joint: Vec<bool>,
+}
+
+impl BodySubset {
+    pub fn new(model: &Model, term_bodies: &[usize], kinematic_bodies: &[usize]) -> BodySubset {
+        let mut term = vec![false; model.bodies.len()];
+        let mut joint = vec![false; model.joints.len()];
+        for &b in term_bodies {
+            term[b] = true;
+        }
+        for &b in term_bodies.iter().chain(kinematic_bodies) {
+            for j in model.joint_path(b) {
+                joint[j] = true;
+            }
+        }
+        BodySubset { term, joint }
+    }
+}
+
 /// Forward kinematics. `qdot`/`qddot` are read only up to `stage`
 /// (pass empty slices when not needed).
 pub fn forward_kinematics<T: Scalar>(model: &Model, q: &[T], qdot: &[T], qddot: &[T], stage: Stage, data: &mut KinematicsData<T>) {
+    forward_kinematics_subset(model, q, qdot, qddot, stage, data, None)
+}
+
+/// [`forward_kinematics`] of the joints `subset.joint` marks only (all when
+/// None); the other bodies' entries in `data` are left as they were.
+pub fn forward_kinematics_subset<T: Scalar>(
+    model: &Model,
+    q: &[T],
+    qdot: &[T],
+    qddot: &[T],
+    stage: Stage,
+    data: &mut KinematicsData<T>,
+    subset: Option<&BodySubset>,
+) {
     assert_eq!(q.len(), model.n_coordinates(), "q has the wrong length");
     if stage >= Stage::Velocity {
         assert_eq!(qdot.len(), q.len(), "qdot has the wrong length");
@@ -86,6 +127,9 @@ pub fn forward_kinematics<T: Scalar>(model: &Model, q: &[T], qdot: &[T], qddot: 
     }
     let zero = Vec3::<T>::zero();
     for (ji, joint) in model.joints.iter().enumerate() {
+        if subset.is_some_and(|s| !s.joint[ji]) {
+            continue;
+        }
         let p = joint.parent;
         let x_gp = data.x_ground[p];
         let x_gf = x_gp.compose(&Transform::lift(&joint.x_parent_f));

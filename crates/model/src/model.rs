@@ -371,6 +371,31 @@ impl Model {
     pub fn muscle(&self, name: &str) -> Option<usize> {
         self.muscles.iter().position(|m| m.name == name)
     }
+    /// The joints between a body and ground, from the body up (ground: none).
+    pub fn joint_path(&self, body: usize) -> Vec<usize> {
+        let mut path = Vec::new();
+        let mut b = body;
+        while let Some(j) = self.bodies[b].joint {
+            path.push(j);
+            b = self.joints[j].parent;
+        }
+        path
+    }
+    /// The coordinates a body's pose and motion depend on: those of the
+    /// joints between it and ground, and any their axis functions read.
+    pub fn path_coordinates(&self, body: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        for j in self.joint_path(body) {
+            let joint = &self.joints[j];
+            let axes = joint.rotations.iter().chain(&joint.translations).filter_map(|a| a.coordinate);
+            for c in joint.coordinates.iter().copied().chain(axes) {
+                if !out.contains(&c) {
+                    out.push(c);
+                }
+            }
+        }
+        out
+    }
     /// Default coordinate values.
     pub fn default_q(&self) -> Vec<f64> {
         self.coordinates.iter().map(|c| c.default_value).collect()

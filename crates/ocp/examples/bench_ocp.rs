@@ -29,11 +29,12 @@ struct Case {
 /// collocation points, in parallel) with each color's pass evaluating only
 /// the parts it reaches, against every part in every pass (same run,
 /// alternating, median of 7); and of one exact Hessian of the Lagrangian
-/// (median of 5), its muscle blocks through the whole point function against
-/// each muscle on its own inputs (alternating).
+/// (median of 5) three ways in turn: the skeleton's blocks through the whole
+/// skeleton and the muscles' through the whole point function (baseline);
+/// each muscle on its own inputs; and also the skeleton by subtree.
 fn jacobian_table(root: &Path) {
     let mut table = String::from(
-        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio | exact Hessian entries | exact Hessian, muscles through the point function (ms) | exact Hessian, muscles from their own inputs (ms) | ratio |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio | exact Hessian entries (whole skeleton / by subtree) | Hessian, baseline (ms) | muscles from their own inputs (ms) | and skeleton by subtree (ms) | ratio to baseline |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let cases = [
         ("BCN_CP1, full cycle, 100 intervals", "../shared/models/cp/BCN_CP1_PredSim.osim", 100, false),
@@ -63,32 +64,46 @@ fn jacobian_table(root: &Path) {
             v[v.len() / 2]
         };
         let (full, masked) = (median(&mut times[0]), median(&mut times[1]));
-        // The exact Hessian of the Lagrangian at the same point (unit multipliers).
-        nlp.enable_exact_hessian().unwrap();
+        // The exact Hessian of the Lagrangian at the same point (unit
+        // multipliers), three ways in turn: the skeleton's blocks through the
+        // whole skeleton with the muscles' through the whole point function
+        // (baseline), then with each muscle on its own inputs, then also the
+        // skeleton's blocks by subtree (the default); the values agree.
         let lambda = vec![1.0; nlp.n_constraints()];
-        let mut hv = vec![0.0; nlp.hessian_structure().unwrap().len()];
-        // Alternating: the muscles' blocks through the whole point function
-        // (baseline) and from each muscle's own inputs; the values agree.
-        let mut ht = [Vec::new(), Vec::new()];
-        let mut hvs = [hv.clone(), hv.clone()];
-        for rep in 0..10 {
-            let direct = rep % 2 == 1;
+        let ways = [(false, false), (false, true), (true, true)];
+        let mut ht = [Vec::new(), Vec::new(), Vec::new()];
+        let mut values: Vec<std::collections::HashMap<(usize, usize), f64>> = vec![Default::default(); 3];
+        let mut entries = [0; 3];
+        for rep in 0..15 {
+            let w = rep % 3;
+            let (by_subtree, direct) = ways[w];
+            nlp.enable_exact_hessian_with(by_subtree).unwrap();
             nlp.use_direct_muscle_hessian(direct);
+            let hs = nlp.hessian_structure().unwrap();
+            let mut hv = vec![0.0; hs.len()];
             let t = std::time::Instant::now();
             nlp.hessian_values(&x, 1.0, &lambda, &mut hv);
-            ht[direct as usize].push(t.elapsed().as_secs_f64() * 1e3);
-            hvs[direct as usize].copy_from_slice(&hv);
+            ht[w].push(t.elapsed().as_secs_f64() * 1e3);
+            entries[w] = hs.len();
+            values[w].clear();
+            for (&rc, &v) in hs.iter().zip(&hv) {
+                *values[w].entry(rc).or_insert(0.0) += v;
+            }
         }
-        let differ = hvs[0].iter().zip(&hvs[1]).map(|(a, b)| (a - b).abs() / (1.0 + a.abs())).fold(0.0, f64::max);
-        assert!(differ < 1e-9, "the two Hessian paths differ by {differ:e}");
-        let (hess_all, hess) = (median(&mut ht[0]), median(&mut ht[1]));
+        let scale = 1.0 + values[0].values().fold(0.0f64, |a, v| a.max(v.abs()));
+        for w in 1..3 {
+            let differ = values[0].iter().map(|(rc, a)| (a - values[w].get(rc).copied().unwrap_or(0.0)).abs()).fold(0.0, f64::max);
+            assert!(differ / scale < 1e-9, "the Hessian paths differ by {differ:e} (largest entry {scale:e})");
+        }
+        let [h0, h1, h2] = [0, 1, 2].map(|w| median(&mut ht[w]));
         table += &format!(
-            "| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} | {} | {hess_all:.1} | {hess:.1} | {:.2} |\n",
+            "| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} | {} / {} | {h0:.1} | {h1:.1} | {h2:.1} | {:.2} |\n",
             nlp.n_variables(),
             nlp.sparsity.n_colors,
             full / masked,
-            hv.len(),
-            hess_all / hess
+            entries[0],
+            entries[2],
+            h0 / h2
         );
         eprintln!("{}", table.lines().last().unwrap());
     }

@@ -7,10 +7,10 @@
 //! PredSim formulation: Falisse A et al. (2019) J R Soc Interface 16:20190402.
 
 use predgait_model::activation::ActivationDynamics;
-use predgait_model::dynamics::{inverse_dynamics_after_kinematics, DynamicsData, ExternalForce};
+use predgait_model::dynamics::{inverse_dynamics_subset, DynamicsData, ExternalForce};
 use predgait_model::force_elements::{ActuatorKind, ForceElements};
 use predgait_model::function::Function;
-use predgait_model::kinematics::{forward_kinematics, KinematicsData, Stage};
+use predgait_model::kinematics::{forward_kinematics_subset, BodySubset, KinematicsData, Stage};
 use predgait_model::math::{Scalar, Vec3};
 use predgait_model::metabolics::muscle_rates;
 use predgait_model::muscle::mtu;
@@ -190,15 +190,38 @@ impl PointDynamics {
 
     /// Coordinates between a body and ground.
     fn chain_coordinates(&self, body: usize) -> Vec<usize> {
+        self.model.path_coordinates(body)
+    }
+
+    /// The skeleton's terms whose second derivative in a coordinate of `a`
+    /// and one of `b` can be nonzero, or None if no term's can. With
+    /// λᵀτ = Σ_b V_b(λ)ᵀ w_b (each body's virtual power, its contact
+    /// spheres' forces in w_b), a body's term depends only on the
+    /// coordinates between it and ground; a distance on those of its two
+    /// bodies; passive, spring–damper and actuator torques on their own
+    /// coordinate.
+    pub fn skeleton_part(&self, a: &[usize], b: &[usize]) -> Option<SkeletonPart> {
         let model = &self.model;
-        let mut chain = Vec::new();
-        let mut b = body;
-        while b != 0 {
-            let j = &model.joints[model.bodies[b].joint.expect("joint")];
-            chain.extend(j.coordinates.iter().copied());
-            b = j.parent;
+        let both = |coords: &[usize]| coords.iter().any(|c| a.contains(c)) && coords.iter().any(|c| b.contains(c));
+        let term: Vec<usize> = (1..model.bodies.len()).filter(|&k| both(&model.path_coordinates(k))).collect();
+        let distances: Vec<bool> = self
+            .distances
+            .iter()
+            .map(|d| {
+                let mut coords = self.chain_coordinates(d.body_a);
+                coords.extend(self.chain_coordinates(d.body_b));
+                both(&coords)
+            })
+            .collect();
+        let coordinates: Vec<bool> = (0..self.layout.nq).map(|c| a.contains(&c) && b.contains(&c)).collect();
+        if term.is_empty() && !distances.contains(&true) && !coordinates.contains(&true) {
+            return None;
         }
-        chain
+        let kinematic: Vec<usize> =
+            self.distances.iter().zip(&distances).filter(|(_, &on)| on).flat_map(|(d, _)| [d.body_a, d.body_b]).collect();
+        let bodies = BodySubset::new(model, &term, &kinematic);
+        let contacts = self.forces.contacts.iter().map(|c| bodies.term[c.sphere_body]).collect();
+        Some(SkeletonPart { bodies, contacts, distances, coordinates })
     }
 
     /// Entries of ∂out/∂in that the physics makes nonzero in general, whatever
@@ -309,7 +332,7 @@ impl PointDynamics {
             *v = T::zero();
         }
         if skeleton {
-            self.eval_skeleton(x, out, ws);
+            self.eval_skeleton(x, out, ws, None);
         } else {
             ws.tau.iter_mut().for_each(|v| *v = T::zero());
         }
@@ -378,23 +401,45 @@ impl PointDynamics {
         }
     }
 
+    /// The terms of `part` of the skeleton's outputs alone (no muscles; all
+    /// other outputs zero): right for the second derivatives `part` was made
+    /// for ([`PointDynamics::skeleton_part`]), not as values.
+    pub fn eval_skeleton_part<T: Scalar>(&self, x: &[T], out: &mut [T], ws: &mut Workspace<T>, part: &SkeletonPart) {
+        for v in out.iter_mut() {
+            *v = T::zero();
+        }
+        self.eval_skeleton(x, out, ws, Some(part));
+        for i in 0..self.layout.nq {
+            out[self.layout.out_dyn(i)] = ws.tau[i] / self.dynamics_scale;
+        }
+    }
+
     /// The skeleton's part: contact, distances, inverse dynamics minus
     /// passive, damping and actuator torques, into `ws.tau` (muscles are
     /// subtracted by the caller); limit torques and distances into `out`.
-    fn eval_skeleton<T: Scalar>(&self, x: &[T], out: &mut [T], ws: &mut Workspace<T>) {
+    /// With `part`, only its terms (the other outputs are left as they are).
+    fn eval_skeleton<T: Scalar>(&self, x: &[T], out: &mut [T], ws: &mut Workspace<T>, part: Option<&SkeletonPart>) {
         let l = &self.layout;
         let nq = l.nq;
         let q = &x[0..nq];
         let qd = &x[nq..2 * nq];
         let qdd = &x[l.qdd(0)..l.qdd(0) + nq];
+        let bodies = part.map(|p| &p.bodies);
+        let coordinate_on = |c: usize| part.is_none_or(|p| p.coordinates[c]);
         // Kinematics once: contact forces from them, then the Newton–Euler pass.
-        forward_kinematics(&self.model, q, qd, qdd, Stage::Acceleration, &mut ws.dynamics.kin);
+        forward_kinematics_subset(&self.model, q, qd, qdd, Stage::Acceleration, &mut ws.dynamics.kin, bodies);
         ws.external.clear();
         for i in 0..self.forces.contacts.len() {
+            if part.is_some_and(|p| !p.contacts[i]) {
+                continue;
+            }
             let cf = self.forces.contact_force(i, &ws.dynamics.kin);
             ws.external.push(ExternalForce { body: self.forces.contacts[i].sphere_body, force: cf.force_on_sphere, point: cf.point });
         }
         for (k, d) in self.distances.iter().enumerate() {
+            if part.is_some_and(|p| !p.distances[k]) {
+                continue;
+            }
             let kin = &ws.dynamics.kin;
             let pa = kin.station_position(d.body_a, &Vec3::from_f64(d.point_a));
             let pb = kin.station_position(d.body_b, &Vec3::from_f64(d.point_b));
@@ -402,16 +447,21 @@ impl PointDynamics {
             out[l.out_dist(k)] = dx * dx + dz * dz;
         }
         let tau = &mut ws.tau;
-        inverse_dynamics_after_kinematics(&self.model, &ws.external, &mut ws.dynamics, tau);
+        inverse_dynamics_subset(&self.model, &ws.external, &mut ws.dynamics, tau, bodies);
         // Passive torques: limit forces (cost) and damping.
         for v in ws.passive.iter_mut() {
             *v = T::zero();
         }
         for (i, p) in self.forces.passive.iter().enumerate() {
-            let t = self.forces.passive_torque(i, q, qd);
-            ws.passive[p.coordinate] += t;
+            if coordinate_on(p.coordinate) {
+                let t = self.forces.passive_torque(i, q, qd);
+                ws.passive[p.coordinate] += t;
+            }
         }
         for i in 0..nq {
+            if !coordinate_on(i) {
+                continue;
+            }
             let mut applied = ws.passive[i];
             if self.damping[i] != 0.0 || self.stiffness[i] != 0.0 {
                 // τ = −k q − d q̇, OpenSim's SpringGeneralizedForce about 0.
@@ -431,7 +481,9 @@ impl PointDynamics {
                 }
                 ActuatorKind::Coordinate(c) => c.generalized_force(T::zero()),
             };
-            tau[a.coordinate] -= t;
+            if coordinate_on(a.coordinate) {
+                tau[a.coordinate] -= t;
+            }
         }
     }
 }
@@ -441,6 +493,18 @@ impl PointDynamics {
 /// 50): smooth, as gradient-based optimization needs.
 pub fn smooth_fiber_length_dependence() -> Function {
     Function::SmoothPiecewiseLinear { x: vec![0.0, 0.5, 1.0, 1.5, 10.0], y: vec![0.5, 0.5, 1.0, 0.0, 0.0], smoothing: 50.0 }
+}
+
+/// The terms of the skeleton's part that one block of the Hessian needs
+/// ([`PointDynamics::skeleton_part`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkeletonPart {
+    pub bodies: BodySubset,
+    /// Contact spheres on the term bodies.
+    pub contacts: Vec<bool>,
+    pub distances: Vec<bool>,
+    /// Coordinates whose passive, spring–damper and actuator torques count.
+    pub coordinates: Vec<bool>,
 }
 
 /// The parts of the point function one derivative pass evaluates (see

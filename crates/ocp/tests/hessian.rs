@@ -1,5 +1,5 @@
-//! The exact Hessian of the Lagrangian σ∇²f + Σ λᵣ∇²gᵣ equals central
-//! finite differences of the exact Lagrangian gradient σ∇f + Jᵀλ, and its
+//! The exact Hessian of the Lagrangian σ∇²f + Σ λᵣ∇²gᵣ equals fourth-order
+//! central finite differences of the exact Lagrangian gradient σ∇f + Jᵀλ, and its
 //! pattern holds every nonzero (a missing entry shows as a mismatch).
 mod common;
 use predgait_ocp::setup::{build, SimulationSettings};
@@ -33,6 +33,29 @@ fn hessian_matches_finite_differences_half_cycle_distance_springs() {
             ..Default::default()
         },
     );
+}
+
+/// A branched 3D tree (pelvis, two 4-DOF legs) with the feet kept apart:
+/// the skeleton's blocks by subtree leave the legs' cross blocks out of the
+/// pattern except where the distance couples them.
+#[test]
+fn hessian_matches_finite_differences_3d_legs() {
+    let s = SimulationSettings { mesh_intervals: 2, speed: 1.2, distance_constraints: vec![common::feet_apart()], ..Default::default() };
+    check(&registry("gait14dof22musc.osim"), s);
+}
+
+/// The same with the Falisse et al. 2022 model's arms, trunk and toes.
+#[test]
+fn hessian_matches_finite_differences_falisse() {
+    let Some(p) = common::shared("models/predsim/Falisse_et_al_2022.osim", "Falisse Hessian") else { return };
+    let s = SimulationSettings {
+        mesh_intervals: 1,
+        speed: 1.33,
+        half_cycle: true,
+        distance_constraints: vec![common::feet_apart()],
+        ..Default::default()
+    };
+    check(&p, s);
 }
 
 /// The CP child's model has arm-free 2D muscles; its ActivationCoordinate
@@ -82,14 +105,39 @@ fn check(path: &std::path::Path, settings: SimulationSettings) {
     nlp.use_direct_muscle_hessian(true);
     let differ = hv.iter().zip(&through).map(|(a, b)| (a - b).abs() / (1.0 + a.abs())).fold(0.0, f64::max);
     assert!(differ < 1e-12, "muscle blocks: the two paths differ by {differ:e}");
-    let mut dense = vec![vec![0.0; n]; n];
-    for (&(r, c), v) in hs.iter().zip(&hv) {
-        assert!(r >= c, "upper-triangle entry ({r}, {c})");
-        dense[r][c] += v;
-        if r != c {
-            dense[c][r] += v;
+    let to_dense = |hs: &[(usize, usize)], hv: &[f64]| {
+        let mut dense = vec![vec![0.0; n]; n];
+        for (&(r, c), v) in hs.iter().zip(hv) {
+            assert!(r >= c, "upper-triangle entry ({r}, {c})");
+            dense[r][c] += v;
+            if r != c {
+                dense[c][r] += v;
+            }
+        }
+        dense
+    };
+    let dense = to_dense(&hs, &hv);
+    // The skeleton's blocks by subtree (default) equal those of every chunk
+    // pair through the whole skeleton, whose pattern has at least as many entries.
+    nlp.enable_exact_hessian_with(false).unwrap();
+    let hs_all = nlp.hessian_structure().unwrap();
+    let mut hv_all = vec![0.0; hs_all.len()];
+    nlp.hessian_values(&x, sigma, &lambda, &mut hv_all);
+    nlp.enable_exact_hessian_with(true).unwrap();
+    let all = to_dense(&hs_all, &hv_all);
+    // Relative to the column's largest entry: the two paths sum the bodies'
+    // terms in other orders, and contact terms (stiffness ~1e6 N/m) cancel
+    // to entries far below them (differences ~1e-10 of the column).
+    let mut differ: f64 = 0.0;
+    for j in 0..n {
+        let scale = 1.0 + all.iter().fold(0.0f64, |a, row| a.max(row[j].abs()));
+        for i in 0..n {
+            differ = differ.max((dense[i][j] - all[i][j]).abs() / scale);
         }
     }
+    println!("skeleton by subtree: {} Hessian entries, {} through the whole skeleton", hs.len(), hs_all.len());
+    assert!(differ < 1e-9, "skeleton blocks: by subtree and through the whole skeleton differ by {differ:e}");
+    assert!(hs.len() <= hs_all.len());
     let js = nlp.jacobian_structure();
     let mut worst: f64 = 0.0;
     let mut worst_at = (0, 0);
@@ -97,19 +145,22 @@ fn check(path: &std::path::Path, settings: SimulationSettings) {
         if lo[j] == hi[j] {
             continue;
         }
-        let h = 1e-6 * (1.0 + x[j].abs());
-        let mut xp = x.clone();
-        xp[j] += h;
-        let mut xm = x.clone();
-        xm[j] -= h;
-        let gp = lagrangian_gradient(&mut nlp, &xp, sigma, &lambda, &js);
-        let gm = lagrangian_gradient(&mut nlp, &xm, sigma, &lambda, &js);
+        // Falisse's toes make smaller steps round-off bound (its worst error
+        // grows 10× per 10× smaller step from here).
+        let h = 1e-4 * (1.0 + x[j].abs());
+        let mut at = |k: f64| {
+            let mut xs = x.clone();
+            xs[j] += k * h;
+            lagrangian_gradient(&mut nlp, &xs, sigma, &lambda, &js)
+        };
+        let (gp, gm, gp2, gm2) = (at(1.0), at(-1.0), at(2.0), at(-2.0));
         let scale = 1.0 + dense[j].iter().fold(0.0f64, |a, v| a.max(v.abs()));
         for i in 0..n {
             if lo[i] == hi[i] {
                 continue;
             }
-            let fd = (gp[i] - gm[i]) / (2.0 * h);
+            // Fourth-order central difference (error O(h⁴)).
+            let fd = (8.0 * (gp[i] - gm[i]) - (gp2[i] - gm2[i])) / (12.0 * h);
             let err = (dense[i][j] - fd).abs() / (scale + fd.abs());
             if err > worst {
                 worst = err;

@@ -15,8 +15,9 @@
 //! are added analytically; periodicity and the average speed are linear.
 
 use super::GaitNlp;
-use crate::point::{EvalMask, Workspace};
+use crate::point::{EvalMask, PointLayout, SkeletonPart, Workspace};
 use num_dual::{Derivative, Dual64, HyperDualSVec64};
+use predgait_model::Model;
 use rayon::prelude::*;
 
 const K: usize = 8;
@@ -33,6 +34,8 @@ struct Block {
     /// A muscle's block: the muscle and the positions of `a` and `b` in its
     /// own inputs [a, F̃ᵀ, ȧ, dF̃ᵀ/dt, q spanned, q̇ spanned].
     muscle: Option<(usize, Vec<usize>, Vec<usize>)>,
+    /// A skeleton block's terms (None: the whole skeleton, the baseline).
+    skeleton: Option<SkeletonPart>,
 }
 
 /// The Hessian's pattern: the passes per collocation point, the local
@@ -53,6 +56,8 @@ pub struct HessianPattern {
     /// default) rather than through the whole point function with one part
     /// masked in (the same values; the baseline of `bench_ocp -- jacobian`).
     pub direct_muscles: bool,
+    /// The skeleton's blocks by subtree ([`GaitNlp::enable_exact_hessian_with`]).
+    skeleton_by_subtree: bool,
     /// Per collocation point and state: positions of (t_f, rate variable)
     /// and, with a decay term, (t_f, state).
     defect_pos: Vec<Vec<(usize, Option<usize>)>>,
@@ -83,20 +88,59 @@ impl GaitNlp {
 
     /// Build the Hessian pattern (once; needed before `hessian_values`).
     pub fn enable_exact_hessian(&mut self) -> Result<(), String> {
+        self.enable_exact_hessian_with(true)
+    }
+
+    /// [`GaitNlp::enable_exact_hessian`] with the skeleton's blocks by
+    /// subtree (`true`, the default: chunks follow the tree, each pass
+    /// evaluates only the terms that couple its two chunks, and chunk pairs
+    /// no term couples are structural zeros) or, `false`, every pair of
+    /// chunks of all q, q̇ through the whole skeleton (the baseline of
+    /// `bench_ocp -- jacobian`). Rebuilds the pattern if it was built the
+    /// other way.
+    pub fn enable_exact_hessian_with(&mut self, skeleton_by_subtree: bool) -> Result<(), String> {
         self.exact_hessian_supported()?;
-        if self.hessian.is_some() {
-            return Ok(());
+        if let Some(h) = &self.hessian {
+            if h.skeleton_by_subtree == skeleton_by_subtree {
+                return Ok(());
+            }
         }
         let l = self.layout;
         let (nq, nm) = (l.nq, l.nm);
         let mut blocks = Vec::new();
-        // Skeleton: q, q̇ with each other and with q̈.
+        // Skeleton: q, q̇ with each other (q̈ below).
         let skel_mask = EvalMask { skeleton: true, muscles: vec![false; nm] };
-        let qqd: Vec<usize> = (0..nq).map(|i| l.q(i)).chain((0..nq).map(|i| l.qd(i))).collect();
-        let cq = chunks(&qqd);
-        for i in 0..cq.len() {
-            for j in i..cq.len() {
-                blocks.push(Block { mask: skel_mask.clone(), a: cq[i].clone(), b: cq[j].clone(), diagonal: i == j, muscle: None });
+        if skeleton_by_subtree {
+            let cq = skeleton_chunks(&self.dynamics.model, &l);
+            let coords = |c: &[usize]| c.iter().map(|&j| if j < l.qd(0) { j - l.q(0) } else { j - l.qd(0) }).collect::<Vec<_>>();
+            for i in 0..cq.len() {
+                for j in i..cq.len() {
+                    if let Some(part) = self.dynamics.skeleton_part(&coords(&cq[i]), &coords(&cq[j])) {
+                        blocks.push(Block {
+                            mask: skel_mask.clone(),
+                            a: cq[i].clone(),
+                            b: cq[j].clone(),
+                            diagonal: i == j,
+                            muscle: None,
+                            skeleton: Some(part),
+                        });
+                    }
+                }
+            }
+        } else {
+            let qqd: Vec<usize> = (0..nq).map(|i| l.q(i)).chain((0..nq).map(|i| l.qd(i))).collect();
+            let cq = chunks(&qqd);
+            for i in 0..cq.len() {
+                for j in i..cq.len() {
+                    blocks.push(Block {
+                        mask: skel_mask.clone(),
+                        a: cq[i].clone(),
+                        b: cq[j].clone(),
+                        diagonal: i == j,
+                        muscle: None,
+                        skeleton: None,
+                    });
+                }
             }
         }
         // Muscles: their own inputs and the coordinates they span.
@@ -116,6 +160,7 @@ impl GaitNlp {
                         b: global(&cm[j]),
                         diagonal: i == j,
                         muscle: Some((m, cm[i].clone(), cm[j].clone())),
+                        skeleton: None,
                     });
                 }
             }
@@ -161,7 +206,16 @@ impl GaitNlp {
                     .collect(),
             );
         }
-        self.hessian = Some(HessianPattern { blocks, structure, point_pos, qqdd_pos, diag_pos, direct_muscles: true, defect_pos });
+        self.hessian = Some(HessianPattern {
+            blocks,
+            structure,
+            point_pos,
+            qqdd_pos,
+            diag_pos,
+            direct_muscles: true,
+            skeleton_by_subtree,
+            defect_pos,
+        });
         Ok(())
     }
 
@@ -362,7 +416,10 @@ fn skeleton_block(
     for (i, &j) in b.b.iter().enumerate() {
         xh[j].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
     }
-    dynamics.eval_parts(xh, out, ws, Some(&b.mask));
+    match &b.skeleton {
+        Some(part) => dynamics.eval_skeleton_part(xh, out, ws, part),
+        None => dynamics.eval_parts(xh, out, ws, Some(&b.mask)),
+    }
     // Unseed for the next pass (the real parts stay).
     for &j in b.a.iter().chain(&b.b) {
         xh[j] = Hd::from_re(inp[j]);
@@ -389,6 +446,32 @@ fn skeleton_block(
         phi += cost * cf;
     }
     phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>)
+}
+
+/// The skeleton's q, q̇ inputs in chunks of at most K that follow the
+/// tree: each unbranched run of joints (the pelvis; a leg from hip to toes;
+/// the lumbar joint; an arm) is chunked on its own from the root down, q
+/// and q̇ of a coordinate side by side, so that chunks far apart in the tree
+/// share few terms or none ([`crate::point::PointDynamics::skeleton_part`]).
+fn skeleton_chunks(model: &Model, l: &PointLayout) -> Vec<Vec<usize>> {
+    let nj = model.joints.len();
+    let n_children = |b: usize| model.joints.iter().filter(|j| j.parent == b).count();
+    // Joints are in tree order (parents first), as the kinematics need.
+    let mut run = vec![0; nj];
+    for (ji, joint) in model.joints.iter().enumerate() {
+        run[ji] = match model.bodies[joint.parent].joint {
+            Some(pj) if n_children(joint.parent) == 1 => run[pj],
+            _ => ji,
+        };
+    }
+    let mut out = Vec::new();
+    for head in (0..nj).filter(|&j| run[j] == j) {
+        let inputs: Vec<usize> =
+            (0..nj).filter(|&j| run[j] == head).flat_map(|j| model.joints[j].coordinates.iter().flat_map(|&c| [l.q(c), l.qd(c)])).collect();
+        out.extend(chunks(&inputs));
+    }
+    debug_assert_eq!(out.iter().map(Vec::len).sum::<usize>(), 2 * l.nq, "every q and q̇ in one chunk");
+    out
 }
 
 /// A muscle's own point inputs, in the order of its Hessian blocks:

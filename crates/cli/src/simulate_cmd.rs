@@ -31,6 +31,19 @@ struct IpoptSettings {
     /// Coarser meshes solved first, each from the previous solution (the
     /// first from the guess), the problem's mesh last from the finest.
     mesh_continuation: Vec<usize>,
+    /// The coarse stages' Hessian (None: as `exact_hessian`).
+    coarse_exact_hessian: Option<bool>,
+    /// The coarse stages' tolerance (None: `tol`).
+    coarse_tol: Option<f64>,
+}
+
+/// `hessian = "exact" | "limited-memory"` as `exact_hessian`.
+fn hessian_kind(v: &toml::Value, key: &str, file: &str) -> Result<bool, String> {
+    match v.as_str() {
+        Some("exact") => Ok(true),
+        Some("limited-memory") => Ok(false),
+        _ => Err(format!("{file}: {key}: expected \"exact\" or \"limited-memory\", found {v}")),
+    }
 }
 
 fn num(v: &toml::Value, key: &str, file: &str) -> Result<f64, String> {
@@ -207,12 +220,14 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                         _ => return Err(format!("{file}: {k}: expected \"predsim\" or \"ipopt\", found {v}")),
                     }
                 }
-                ("ipopt", "hessian") => {
-                    ip.exact_hessian = match v.as_str() {
-                        Some("exact") => true,
-                        Some("limited-memory") => false,
-                        _ => return Err(format!("{file}: {k}: expected \"exact\" or \"limited-memory\", found {v}")),
+                ("ipopt", "hessian") => ip.exact_hessian = hessian_kind(v, &k, &file)?,
+                ("ipopt", "mesh_continuation_hessian") => ip.coarse_exact_hessian = Some(hessian_kind(v, &k, &file)?),
+                ("ipopt", "mesh_continuation_tol") => {
+                    let t = num(v, &k, &file)?;
+                    if t <= 0.0 {
+                        return Err(format!("{file}: {k}: expected a positive tolerance, found {v}"));
                     }
+                    ip.coarse_tol = Some(t)
                 }
                 ("ipopt", "mu_strategy") => {
                     ip.mu_strategy = v.as_str().ok_or_else(|| format!("{file}: {k}: expected a string"))?.to_string()
@@ -548,6 +563,12 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if !ip.mesh_continuation.is_empty() {
         out += &format!("mesh_continuation = {:?}\n", ip.mesh_continuation);
     }
+    if let Some(e) = ip.coarse_exact_hessian {
+        out += &format!("mesh_continuation_hessian = \"{}\"\n", if e { "exact" } else { "limited-memory" });
+    }
+    if let Some(t) = ip.coarse_tol {
+        out += &format!("mesh_continuation_tol = {t:?}\n");
+    }
     if !ip.options.is_empty() {
         out += "\n[ipopt.options]\n";
         for (k, v) in &ip.options {
@@ -623,6 +644,8 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         log: false,
         predsim_objective_scaling: false,
         mesh_continuation: Vec::new(),
+        coarse_exact_hessian: None,
+        coarse_tol: None,
     };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
@@ -849,7 +872,12 @@ fn solve_guess(
     if ip.mesh_continuation.is_empty() {
         return solve_on_mesh(model_path, s, ip, guess_arg, guess, out, quiet);
     }
-    let single = IpoptSettings { mesh_continuation: Vec::new(), ..ip.clone() };
+    let single = IpoptSettings { mesh_continuation: Vec::new(), coarse_exact_hessian: None, coarse_tol: None, ..ip.clone() };
+    let coarse_ip = IpoptSettings {
+        exact_hessian: ip.coarse_exact_hessian.unwrap_or(ip.exact_hessian),
+        tol: ip.coarse_tol.unwrap_or(ip.tol),
+        ..single.clone()
+    };
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the predgait executable: {e}"))?;
     let mut from = guess_arg.to_string();
     let mut stages = Vec::new();
@@ -859,7 +887,7 @@ fn solve_guess(
             eprintln!("mesh continuation: {n} intervals into {}", dir.display());
         }
         let coarse = SimulationSettings { mesh_intervals: n, ..s.clone() };
-        let v = solve_guess_in_child(&exe, model_path, &coarse, &single, &from, &dir, &format!("[mesh {n}] "), quiet, args)?;
+        let v = solve_guess_in_child(&exe, model_path, &coarse, &coarse_ip, &from, &dir, &format!("[mesh {n}] "), quiet, args)?;
         stages.push(json!({"mesh_intervals": n, "folder": dir.display().to_string(), "status": v["status"], "iterations": v["iterations"], "solve_seconds": v["solve_seconds"]}));
         from = dir.display().to_string();
     }

@@ -47,7 +47,10 @@ pub struct HessianPattern {
     pub structure: Vec<(usize, usize)>,
     /// Per collocation point, the structure position of each local pair.
     point_pos: Vec<Vec<usize>>,
-    /// Per collocation point, position of (q_k, q̈_j) at k · nq + j.
+    /// The (q_k, q̈_j) entries, one pass per k ([`QqddPass`]).
+    qqdd: Vec<QqddPass>,
+    /// Per collocation point, positions of the (q_k, q̈_j) entries in the
+    /// order of `qqdd` and its `j`.
     qqdd_pos: Vec<Vec<usize>>,
     /// Per collocation point: structure positions of the analytic
     /// diagonal cost entries (local input, position).
@@ -61,6 +64,16 @@ pub struct HessianPattern {
     /// Per collocation point and state: positions of (t_f, rate variable)
     /// and, with a decay term, (t_f, state).
     defect_pos: Vec<Vec<(usize, Option<usize>)>>,
+}
+
+/// The (q_k, q̈_j) entries ∂(M(q) λ)_j/∂q_k of one coordinate k: the
+/// coordinates j and the skeleton's terms that depend on q_k (None: the
+/// whole skeleton, the baseline).
+#[derive(Debug, Clone)]
+struct QqddPass {
+    k: usize,
+    j: Vec<usize>,
+    part: Option<SkeletonPart>,
 }
 
 fn chunks(v: &[usize]) -> Vec<Vec<usize>> {
@@ -188,11 +201,28 @@ impl GaitNlp {
         let diag_inputs: Vec<usize> =
             (0..nm).flat_map(|m| [l.a(m), l.da(m), l.dft(m)]).chain((0..nq).map(|i| l.qdd(i))).chain((0..l.na).map(|k| l.ea(k))).collect();
         let tf = self.final_time();
+        // (q_k, q̈_j): M(q)_jk' sums the bodies below both coordinates, so
+        // ∂(M λ)_j/∂q_k needs a body whose path holds both k and j.
+        let all: Vec<usize> = (0..nq).collect();
+        let model = &self.dynamics.model;
+        let paths: Vec<Vec<usize>> = (0..model.bodies.len()).map(|b| model.path_coordinates(b)).collect();
+        let qqdd: Vec<QqddPass> = (0..nq)
+            .map(|k| {
+                if !skeleton_by_subtree {
+                    return QqddPass { k, j: all.clone(), part: None };
+                }
+                let j = all.iter().copied().filter(|&j| paths.iter().any(|p| p.contains(&k) && p.contains(&j))).collect();
+                QqddPass { k, j, part: self.dynamics.skeleton_part(&[k], &all) }
+            })
+            .collect();
         let (mut point_pos, mut diag_pos, mut defect_pos, mut qqdd_pos) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for c in 0..self.n_collocation() {
             point_pos.push(local.iter().map(|&(a, b)| pos_of(self.input_var(c, a), self.input_var(c, b), &mut structure)).collect());
             qqdd_pos.push(
-                (0..nq * nq).map(|kj| pos_of(self.input_var(c, l.q(kj / nq)), self.input_var(c, l.qdd(kj % nq)), &mut structure)).collect(),
+                qqdd.iter()
+                    .flat_map(|p| p.j.iter().map(move |&j| (p.k, j)))
+                    .map(|(k, j)| pos_of(self.input_var(c, l.q(k)), self.input_var(c, l.qdd(j)), &mut structure))
+                    .collect(),
             );
             diag_pos.push(diag_inputs.iter().map(|&j| (j, pos_of(self.input_var(c, j), self.input_var(c, j), &mut structure))).collect());
             defect_pos.push(
@@ -210,6 +240,7 @@ impl GaitNlp {
             blocks,
             structure,
             point_pos,
+            qqdd,
             qqdd_pos,
             diag_pos,
             direct_muscles: true,
@@ -283,7 +314,7 @@ impl GaitNlp {
                     // (q_k, q̈_j): ∂/∂q_k of (M(q) λ_dyn)_j = out_dyn_j(q, q̇, λ_dyn) − out_dyn_j(q, q̇, 0)
                     // (out_dyn = τ / scale, so λ_dyn applies to out_dyn as it is).
                     let skel = EvalMask { skeleton: true, muscles: vec![false; nm] };
-                    for k in 0..nq {
+                    for pass in &hp.qqdd {
                         for (side, o) in outd.iter_mut().enumerate() {
                             for (j, (v, &xi)) in xd.iter_mut().zip(inp).enumerate() {
                                 *v = Dual64::from(xi);
@@ -291,10 +322,13 @@ impl GaitNlp {
                                     *v = Dual64::from(if side == 0 { lam[l.out_dyn(j - l.qdd(0))] } else { 0.0 });
                                 }
                             }
-                            xd[l.q(k)].eps = 1.0;
-                            dynamics.eval_parts(xd, o, wsd, Some(&skel));
+                            xd[l.q(pass.k)].eps = 1.0;
+                            match &pass.part {
+                                Some(part) => dynamics.eval_skeleton_part(xd, o, wsd, part),
+                                None => dynamics.eval_parts(xd, o, wsd, Some(&skel)),
+                            }
                         }
-                        for j in 0..nq {
+                        for &j in &pass.j {
                             values.push(outd[0][l.out_dyn(j)].eps - outd[1][l.out_dyn(j)].eps);
                         }
                     }

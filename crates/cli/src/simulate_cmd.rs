@@ -31,8 +31,9 @@ struct IpoptSettings {
     /// Coarser meshes solved first, each from the previous solution (the
     /// first from the guess), the problem's mesh last from the finest.
     mesh_continuation: Vec<usize>,
-    /// The coarse stages' Hessian (None: as `exact_hessian`).
-    coarse_exact_hessian: Option<bool>,
+    /// The coarse stages' Hessian: one for all, or one per stage (empty:
+    /// as `exact_hessian`).
+    coarse_exact_hessian: Vec<bool>,
     /// The coarse stages' tolerance (None: `tol`).
     coarse_tol: Option<f64>,
 }
@@ -221,7 +222,12 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     }
                 }
                 ("ipopt", "hessian") => ip.exact_hessian = hessian_kind(v, &k, &file)?,
-                ("ipopt", "mesh_continuation_hessian") => ip.coarse_exact_hessian = Some(hessian_kind(v, &k, &file)?),
+                ("ipopt", "mesh_continuation_hessian") => {
+                    ip.coarse_exact_hessian = match v.as_array() {
+                        Some(list) => list.iter().map(|h| hessian_kind(h, &k, &file)).collect::<Result<_, _>>()?,
+                        None => vec![hessian_kind(v, &k, &file)?],
+                    }
+                }
                 ("ipopt", "mesh_continuation_tol") => {
                     let t = num(v, &k, &file)?;
                     if t <= 0.0 {
@@ -235,6 +241,12 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 _ => return Err(format!("{file}: unknown setting '{k}'")),
             }
         }
+    }
+    let (nh, ns) = (ip.coarse_exact_hessian.len(), ip.mesh_continuation.len());
+    if nh > 1 && nh != ns {
+        return Err(format!(
+            "{file}: ipopt.mesh_continuation_hessian: {nh} Hessians for {ns} mesh_continuation stages (give one for all, or one per stage)"
+        ));
     }
     predgait_ocp::bounds::merge(&mut s.coordinate_bounds, &bound_overrides);
     override_rows(&mut s.specific_tensions, tension_overrides.into_iter().map(|(m, v)| (m, v * 1e6)));
@@ -563,8 +575,10 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if !ip.mesh_continuation.is_empty() {
         out += &format!("mesh_continuation = {:?}\n", ip.mesh_continuation);
     }
-    if let Some(e) = ip.coarse_exact_hessian {
-        out += &format!("mesh_continuation_hessian = \"{}\"\n", if e { "exact" } else { "limited-memory" });
+    if !ip.coarse_exact_hessian.is_empty() {
+        let kinds: Vec<String> =
+            ip.coarse_exact_hessian.iter().map(|&e| format!("\"{}\"", if e { "exact" } else { "limited-memory" })).collect();
+        out += &format!("mesh_continuation_hessian = [{}]\n", kinds.join(", "));
     }
     if let Some(t) = ip.coarse_tol {
         out += &format!("mesh_continuation_tol = {t:?}\n");
@@ -644,7 +658,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         log: false,
         predsim_objective_scaling: false,
         mesh_continuation: Vec::new(),
-        coarse_exact_hessian: None,
+        coarse_exact_hessian: Vec::new(),
         coarse_tol: None,
     };
     if let Some(c) = args.option("config") {
@@ -872,16 +886,17 @@ fn solve_guess(
     if ip.mesh_continuation.is_empty() {
         return solve_on_mesh(model_path, s, ip, guess_arg, guess, out, quiet);
     }
-    let single = IpoptSettings { mesh_continuation: Vec::new(), coarse_exact_hessian: None, coarse_tol: None, ..ip.clone() };
-    let coarse_ip = IpoptSettings {
-        exact_hessian: ip.coarse_exact_hessian.unwrap_or(ip.exact_hessian),
-        tol: ip.coarse_tol.unwrap_or(ip.tol),
-        ..single.clone()
-    };
+    let single = IpoptSettings { mesh_continuation: Vec::new(), coarse_exact_hessian: Vec::new(), coarse_tol: None, ..ip.clone() };
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the predgait executable: {e}"))?;
     let mut from = guess_arg.to_string();
     let mut stages = Vec::new();
-    for &n in &ip.mesh_continuation {
+    for (stage, &n) in ip.mesh_continuation.iter().enumerate() {
+        let exact = match ip.coarse_exact_hessian.as_slice() {
+            [] => ip.exact_hessian,
+            [one] => *one,
+            per_stage => per_stage[stage],
+        };
+        let coarse_ip = IpoptSettings { exact_hessian: exact, tol: ip.coarse_tol.unwrap_or(ip.tol), ..single.clone() };
         let dir = out.join(format!("mesh-{n}"));
         if !quiet {
             eprintln!("mesh continuation: {n} intervals into {}", dir.display());

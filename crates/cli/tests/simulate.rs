@@ -445,9 +445,11 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
     let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("cont.toml") && err.contains("ipopt.mesh_continuation"), "{err}");
-    for (bad, key) in
-        [("mesh_continuation_hessian = \"bfgs\"", "mesh_continuation_hessian"), ("mesh_continuation_tol = 0", "mesh_continuation_tol")]
-    {
+    for (bad, key) in [
+        ("mesh_continuation_hessian = \"bfgs\"", "mesh_continuation_hessian"),
+        ("mesh_continuation_hessian = [\"exact\", \"exact\"]", "2 Hessians for 1 mesh_continuation stages"),
+        ("mesh_continuation_tol = 0", "mesh_continuation_tol"),
+    ] {
         std::fs::write(&cfg, format!("[ipopt]\nmesh_continuation = [2]\n{bad}\n")).unwrap();
         let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         assert_eq!(code, 2);
@@ -456,8 +458,8 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The coarse stages take `mesh_continuation_hessian` and
-/// `mesh_continuation_tol`; the problem's mesh keeps `hessian` and `tol`.
+/// The coarse stages take `mesh_continuation_hessian` (one per stage here)
+/// and `mesh_continuation_tol`; the problem's mesh keeps `hessian` and `tol`.
 #[test]
 fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     let dir = std::env::temp_dir().join(format!("predgait-sim-cont-stage-{}", std::process::id()));
@@ -465,16 +467,18 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     let cfg = dir.join("cont.toml");
     std::fs::write(
         &cfg,
-        "[ipopt]\nhessian = \"exact\"\nmesh_continuation = [2]\nmesh_continuation_hessian = \"limited-memory\"\nmesh_continuation_tol = 1e-3\n",
+        "[ipopt]\nhessian = \"exact\"\nmesh_continuation = [2, 3]\nmesh_continuation_hessian = [\"limited-memory\", \"exact\"]\nmesh_continuation_tol = 1e-3\n",
     )
     .unwrap();
     let out = dir.join("out");
-    let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "3", "--max-iter", "2", "--out", out.to_str().unwrap()]);
+    let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "2", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    let coarse = std::fs::read_to_string(out.join("mesh-2/settings.toml")).unwrap();
-    assert!(coarse.contains("hessian = \"limited-memory\"") && coarse.contains("tol = 0.001\n"), "{coarse}");
+    for (n, hessian) in [(2, "limited-memory"), (3, "exact")] {
+        let coarse = std::fs::read_to_string(out.join(format!("mesh-{n}/settings.toml"))).unwrap();
+        assert!(coarse.contains(&format!("hessian = \"{hessian}\"")) && coarse.contains("tol = 0.001\n"), "{coarse}");
+    }
     let fine = std::fs::read_to_string(out.join("settings.toml")).unwrap();
     assert!(fine.contains("hessian = \"exact\"") && fine.contains("tol = 0.0001\n"), "{fine}");
-    assert!(fine.contains("mesh_continuation_hessian = \"limited-memory\"") && fine.contains("mesh_continuation_tol = 0.001"), "{fine}");
+    assert!(fine.contains("mesh_continuation_hessian = [\"limited-memory\", \"exact\"]") && fine.contains("mesh_continuation_tol = 0.001"), "{fine}");
     std::fs::remove_dir_all(&dir).ok();
 }

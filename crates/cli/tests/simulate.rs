@@ -479,6 +479,9 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     }
     let fine = std::fs::read_to_string(out.join("settings.toml")).unwrap();
     assert!(fine.contains("hessian = \"exact\"") && fine.contains("tol = 0.0001\n"), "{fine}");
-    assert!(fine.contains("mesh_continuation_hessian = [\"limited-memory\", \"exact\"]") && fine.contains("mesh_continuation_tol = 0.001"), "{fine}");
+    assert!(
+        fine.contains("mesh_continuation_hessian = [\"limited-memory\", \"exact\"]") && fine.contains("mesh_continuation_tol = 0.001"),
+        "{fine}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

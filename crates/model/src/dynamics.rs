@@ -94,8 +94,7 @@ pub fn inverse_dynamics_subset<T: Scalar>(
             continue;
         }
         let x = &kin.x_ground[b];
-        let com_local = Vec3::from_f64(body.mass_center);
-        let r = x.rotation.mul_vec(&com_local);
+        let r = x.rotation.mul_vec_f64(&body.mass_center);
         let com = x.translation + r;
         let w = kin.angular_velocity[b];
         let al = kin.angular_acceleration[b];

@@ -132,7 +132,7 @@ pub fn forward_kinematics_subset<T: Scalar>(
         }
         let p = joint.parent;
         let x_gp = data.x_ground[p];
-        let x_gf = x_gp.compose(&Transform::lift(&joint.x_parent_f));
+        let x_gf = x_gp.compose_f64(&joint.x_parent_f);
         let r_gf = x_gf.rotation;
 
         // Relative motion of M in F (expressed in F).
@@ -154,7 +154,7 @@ pub fn forward_kinematics_subset<T: Scalar>(
         for (k, rot) in joint.rotations.iter().enumerate() {
             let (th, mut thd, mut thdd) = axis_motion(rot, q, qdot, qddot, stage);
             // Ball/Free: u is ω_FM in F, so each speed drives a fixed F axis.
-            let w_axis = if omega_speeds { Vec3::from_f64(rot.axis) } else { r_fm.mul_vec(&Vec3::from_f64(rot.axis)) };
+            let w_axis = if omega_speeds { Vec3::from_f64(rot.axis) } else { r_fm.mul_vec_f64(&rot.axis) };
             if omega_speeds {
                 let ci = rot.coordinate.expect("ball/free rotations have coordinates");
                 if stage >= Stage::Velocity {
@@ -213,7 +213,7 @@ pub fn forward_kinematics_subset<T: Scalar>(
         }
 
         let x_gm = x_gf.compose(&Transform { rotation: r_fm, translation: p_fm });
-        let x_gb = x_gm.compose(&Transform::lift(&joint.x_m_child));
+        let x_gb = x_gm.compose_f64(&joint.x_m_child);
         let b = joint.child;
         data.x_ground[b] = x_gb;
         let o_m = x_gm.translation;
@@ -225,21 +225,19 @@ pub fn forward_kinematics_subset<T: Scalar>(
                 data.partial_angular[ci] = zero;
                 data.partial_linear[ci] = zero;
             }
-            let mut r_acc = Mat3::<T>::identity();
-            for rot in &joint.rotations {
+            // Each rotation's axis in F as the motion loop above found it
+            // (after the preceding rotations; fixed in F for ball/free joints).
+            for (k, rot) in joint.rotations.iter().enumerate() {
                 if let Some(ci) = rot.coordinate {
                     let fp = rot.function.eval(q[ci])[1];
-                    let axis = Vec3::from_f64(rot.axis);
-                    let w_axis_g = if joint.angular_velocity_speeds { r_gf.mul_vec(&axis) } else { r_gf.mul_vec(&r_acc.mul_vec(&axis)) };
+                    let w_axis_g = r_gf.mul_vec(&ws[k]);
                     data.partial_angular[ci] = data.partial_angular[ci] + w_axis_g.scale(fp);
                 }
-                let (th, _, _) = axis_motion(rot, q, qdot, qddot, Stage::Position);
-                r_acc = r_acc.mul_mat(&Mat3::axis_angle(rot.axis, th));
             }
             for tr in &joint.translations {
                 if let Some(ci) = tr.coordinate {
                     let fp = tr.function.eval(q[ci])[1];
-                    data.partial_linear[ci] = data.partial_linear[ci] + r_gf.mul_vec(&Vec3::from_f64(tr.axis)).scale(fp);
+                    data.partial_linear[ci] = data.partial_linear[ci] + r_gf.mul_vec_f64(&tr.axis).scale(fp);
                 }
             }
 

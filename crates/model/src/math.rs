@@ -231,6 +231,28 @@ impl<T: Scalar> Mat3<T> {
         }
         r
     }
+    /// `self · o` with a constant `o` (scalar × f64 products: for dual
+    /// numbers far cheaper than lifting `o`).
+    #[inline]
+    pub fn mul_mat_f64(&self, o: &[[f64; 3]; 3]) -> Self {
+        let mut r = Self::zero();
+        for i in 0..3 {
+            for j in 0..3 {
+                r.0[i][j] = self.0[i][0] * o[0][j] + self.0[i][1] * o[1][j] + self.0[i][2] * o[2][j];
+            }
+        }
+        r
+    }
+    /// `self · v` with a constant `v`.
+    #[inline]
+    pub fn mul_vec_f64(&self, v: &[f64; 3]) -> Vec3<T> {
+        let m = &self.0;
+        Vec3([
+            m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+        ])
+    }
     pub fn re(&self) -> [[f64; 3]; 3] {
         let mut r = [[0.0; 3]; 3];
         for i in 0..3 {
@@ -271,6 +293,14 @@ impl<T: Scalar> Transform<T> {
     #[inline]
     pub fn compose(&self, o: &Self) -> Self {
         Transform { rotation: self.rotation.mul_mat(&o.rotation), translation: self.rotation.mul_vec(&o.translation) + self.translation }
+    }
+    /// `self ∘ o` with a constant `o` ([`Mat3::mul_mat_f64`]).
+    #[inline]
+    pub fn compose_f64(&self, o: &Transform<f64>) -> Self {
+        Transform {
+            rotation: self.rotation.mul_mat_f64(&o.rotation.0),
+            translation: self.rotation.mul_vec_f64(&o.translation.0) + self.translation,
+        }
     }
     /// Inverse X_BA of X_AB.
     #[inline]

@@ -518,6 +518,5 @@ fn solve3(a: &Mat3<f64>, b: [f64; 3]) -> [f64; 3] {
 
 /// Inertia about the mass center rotated to ground: R I Rᵀ.
 pub fn rotate_inertia<T: crate::math::Scalar>(r: &Mat3<T>, i: &[[f64; 3]; 3]) -> Mat3<T> {
-    let im = Mat3::<T>::from_f64(*i);
-    r.mul_mat(&im).mul_mat(&r.transpose())
+    r.mul_mat_f64(i).mul_mat(&r.transpose())
 }

@@ -13,7 +13,7 @@ use std::path::Path;
 #[derive(Debug, Clone)]
 pub struct Trajectories {
     pub time: Vec<f64>,
-    /// q[point][coordinate] (radians / metres).
+    /// `q[point][coordinate]` (radians / metres).
     pub q: Vec<Vec<f64>>,
     pub activation: Vec<Vec<f64>>,
     pub excitation: Vec<Vec<f64>>,

@@ -9,7 +9,7 @@
 //!
 //! Constraints, per collocation point: skeletal dynamics, Hill equilibrium,
 //! activation-rate bounds (from the point function) and the collocation
-//! defects Σᵣ C[r][j] Xᵣ − h f(Xⱼ, Uⱼ) = 0; then full-cycle periodicity of
+//! defects `Σᵣ C[r][j] Xᵣ − h f(Xⱼ, Uⱼ) = 0`; then full-cycle periodicity of
 //! every state but the forward pelvis translation, and the average speed
 //! (x_N − x_0) = v t_f.
 //!
@@ -116,7 +116,7 @@ pub struct TranscriptionSettings {
     pub arm_coordinates: Vec<usize>,
 }
 
-/// Periodicity of the states: x_end[i] = sign_i · x_start[source_i]. For a
+/// Periodicity of the states: `x_end[i] = sign_i · x_start[source_i]`. For a
 /// full gait cycle the identity; for a half cycle with left/right symmetry
 /// (PredSim's `HalfGaitCycle`) `_r` and `_l` states swap and the
 /// out-of-plane pelvis/trunk coordinates change sign.

@@ -123,37 +123,29 @@ impl GaitNlp {
         let mut blocks = Vec::new();
         // Skeleton: q, q̇ with each other (q̈ below).
         let skel_mask = EvalMask { skeleton: true, muscles: vec![false; nm] };
-        if skeleton_by_subtree {
-            let cq = skeleton_chunks(&self.dynamics.model, &l);
-            let coords = |c: &[usize]| c.iter().map(|&j| if j < l.qd(0) { j - l.q(0) } else { j - l.qd(0) }).collect::<Vec<_>>();
-            for i in 0..cq.len() {
-                for j in i..cq.len() {
-                    if let Some(part) = self.dynamics.skeleton_part(&coords(&cq[i]), &coords(&cq[j])) {
-                        blocks.push(Block {
-                            mask: skel_mask.clone(),
-                            a: cq[i].clone(),
-                            b: cq[j].clone(),
-                            diagonal: i == j,
-                            muscle: None,
-                            skeleton: Some(part),
-                        });
-                    }
-                }
-            }
+        let cq = if skeleton_by_subtree {
+            skeleton_chunks(&self.dynamics.model, &l)
         } else {
-            let qqd: Vec<usize> = (0..nq).map(|i| l.q(i)).chain((0..nq).map(|i| l.qd(i))).collect();
-            let cq = chunks(&qqd);
-            for i in 0..cq.len() {
-                for j in i..cq.len() {
-                    blocks.push(Block {
-                        mask: skel_mask.clone(),
-                        a: cq[i].clone(),
-                        b: cq[j].clone(),
-                        diagonal: i == j,
-                        muscle: None,
-                        skeleton: None,
-                    });
-                }
+            chunks(&(0..nq).map(|i| l.q(i)).chain((0..nq).map(|i| l.qd(i))).collect::<Vec<_>>())
+        };
+        let coords = |c: &[usize]| c.iter().map(|&j| if j < l.qd(0) { j - l.q(0) } else { j - l.qd(0) }).collect::<Vec<_>>();
+        for i in 0..cq.len() {
+            for j in i..cq.len() {
+                // By subtree, a pair no term couples is a structural zero.
+                let skeleton = if skeleton_by_subtree {
+                    let Some(part) = self.dynamics.skeleton_part(&coords(&cq[i]), &coords(&cq[j])) else { continue };
+                    Some(part)
+                } else {
+                    None
+                };
+                blocks.push(Block {
+                    mask: skel_mask.clone(),
+                    a: cq[i].clone(),
+                    b: cq[j].clone(),
+                    diagonal: i == j,
+                    muscle: None,
+                    skeleton,
+                });
             }
         }
         // Muscles: their own inputs and the coordinates they span.

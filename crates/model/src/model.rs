@@ -443,21 +443,15 @@ impl Model {
     }
 
     /// Coordinates of the joints between `body` and its ancestor `ancestor`.
-    fn chain_coordinates(&self, mut body: usize, ancestor: usize, out: &mut Vec<usize>) {
-        while body != ancestor && body != 0 {
-            let j = &self.joints[self.bodies[body].joint.expect("non-ground body has a joint")];
-            out.extend(j.coordinates.iter().copied());
-            body = j.parent;
+    fn chain_coordinates(&self, body: usize, ancestor: usize, out: &mut Vec<usize>) {
+        for j in self.joint_path(body).into_iter().take_while(|&j| self.joints[j].child != ancestor) {
+            out.extend(self.joints[j].coordinates.iter().copied());
         }
     }
 
-    fn ancestors(&self, mut body: usize) -> Vec<usize> {
-        let mut a = vec![body];
-        while body != 0 {
-            body = self.joints[self.bodies[body].joint.expect("joint")].parent;
-            a.push(body);
-        }
-        a
+    /// The body and its ancestors up to ground.
+    fn ancestors(&self, body: usize) -> Vec<usize> {
+        std::iter::once(body).chain(self.joint_path(body).into_iter().map(|j| self.joints[j].parent)).collect()
     }
 
     /// Coordinates whose change can move a path: joints between the bodies it

@@ -188,11 +188,6 @@ impl PointDynamics {
         self
     }
 
-    /// Coordinates between a body and ground.
-    fn chain_coordinates(&self, body: usize) -> Vec<usize> {
-        self.model.path_coordinates(body)
-    }
-
     /// The skeleton's terms whose second derivative in a coordinate of `a`
     /// and one of `b` can be nonzero, or None if no term's can. With
     /// λᵀτ = Σ_b V_b(λ)ᵀ w_b (each body's virtual power, its contact
@@ -208,8 +203,8 @@ impl PointDynamics {
             .distances
             .iter()
             .map(|d| {
-                let mut coords = self.chain_coordinates(d.body_a);
-                coords.extend(self.chain_coordinates(d.body_b));
+                let mut coords = self.model.path_coordinates(d.body_a);
+                coords.extend(self.model.path_coordinates(d.body_b));
                 both(&coords)
             })
             .collect();
@@ -256,13 +251,13 @@ impl PointDynamics {
         }
         // Distances: the coordinates of both bodies' chains.
         for (k, d) in self.distances.iter().enumerate() {
-            for c in self.chain_coordinates(d.body_a).into_iter().chain(self.chain_coordinates(d.body_b)) {
+            for c in self.model.path_coordinates(d.body_a).into_iter().chain(self.model.path_coordinates(d.body_b)) {
                 out.push((l.out_dist(k), l.q(c)));
             }
         }
         // Contact: every coordinate between the sphere's body and ground.
         for ce in &self.forces.contacts {
-            let chain = self.chain_coordinates(ce.sphere_body);
+            let chain = self.model.path_coordinates(ce.sphere_body);
             for &r in &chain {
                 for &c in &chain {
                     out.push((l.out_dyn(r), l.q(c)));

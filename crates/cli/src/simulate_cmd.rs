@@ -36,6 +36,9 @@ struct IpoptSettings {
     coarse_exact_hessian: Vec<bool>,
     /// The coarse stages' tolerance (None: `tol`).
     coarse_tol: Option<f64>,
+    /// IPOPT options of the coarse stages only, over `options`
+    /// (`[ipopt.mesh_continuation_options]`).
+    coarse_options: Vec<(String, predgait_ipopt::OptionValue)>,
 }
 
 /// `hessian = "exact" | "limited-memory"` as `exact_hessian`.
@@ -204,7 +207,8 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     ip.constr_viol_tol = Some(t)
                 }
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
-                ("ipopt", "options") => ip.options = ipopt_options(v, &file)?,
+                ("ipopt", "options") => ip.options = ipopt_options(v, &file, &k)?,
+                ("ipopt", "mesh_continuation_options") => ip.coarse_options = ipopt_options(v, &file, &k)?,
                 ("ipopt", "log") => ip.log = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?,
                 ("ipopt", "mesh_continuation") => {
                     let bad = || format!("{file}: {k}: expected a list of mesh-interval counts, e.g. [10], found {v}");
@@ -583,9 +587,12 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if let Some(t) = ip.coarse_tol {
         out += &format!("mesh_continuation_tol = {t:?}\n");
     }
-    if !ip.options.is_empty() {
-        out += "\n[ipopt.options]\n";
-        for (k, v) in &ip.options {
+    for (table, options) in [("options", &ip.options), ("mesh_continuation_options", &ip.coarse_options)] {
+        if options.is_empty() {
+            continue;
+        }
+        out += &format!("\n[ipopt.{table}]\n");
+        for (k, v) in options {
             out += &match v {
                 predgait_ipopt::OptionValue::Str(s) => format!("{k} = \"{s}\"\n"),
                 predgait_ipopt::OptionValue::Int(i) => format!("{k} = {i}\n"),
@@ -596,21 +603,25 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     out
 }
 
-/// `[ipopt.options]`: IPOPT options by name (strings, integers, floats;
-/// true/false as yes/no). Options predgait sets itself, or that would abort
+/// `[ipopt.options]` (or `[ipopt.mesh_continuation_options]`, the coarse
+/// stages' own, named by `table`): IPOPT options by name (strings,
+/// integers, floats; true/false as yes/no). Options predgait sets itself, or that would abort
 /// or break the solve, are refused with the reason.
-fn ipopt_options(v: &toml::Value, file: &str) -> Result<Vec<(String, predgait_ipopt::OptionValue)>, String> {
+fn ipopt_options(v: &toml::Value, file: &str, table: &str) -> Result<Vec<(String, predgait_ipopt::OptionValue)>, String> {
     use predgait_ipopt::OptionValue;
-    let t = v.as_table().ok_or_else(|| format!("{file}: ipopt.options: expected a table of IPOPT option = value"))?;
+    let t = v.as_table().ok_or_else(|| format!("{file}: {table}: expected a table of IPOPT option = value"))?;
+    let coarse = table == "ipopt.mesh_continuation_options";
     let mut out = Vec::new();
     for (k, v) in t {
-        let key = format!("ipopt.options.{k}");
+        let key = format!("{table}.{k}");
         match k.as_str() {
+            "tol" if coarse => return Err(format!("{file}: {key}: set it as ipopt.mesh_continuation_tol")),
             "tol" | "max_iter" | "mu_strategy" | "constr_viol_tol" => {
                 return Err(format!("{file}: {key}: set it as ipopt.{k}"));
             }
             "hessian_approximation" => {
-                return Err(format!("{file}: {key}: set ipopt.hessian = \"exact\" or \"limited-memory\""));
+                let hessian = if coarse { "mesh_continuation_hessian" } else { "hessian" };
+                return Err(format!("{file}: {key}: set ipopt.{hessian} = \"exact\" or \"limited-memory\""));
             }
             "print_level" | "file_print_level" | "output_file" => {
                 return Err(format!("{file}: {key}: predgait prints its own progress; not settable"));
@@ -660,6 +671,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         mesh_continuation: Vec::new(),
         coarse_exact_hessian: Vec::new(),
         coarse_tol: None,
+        coarse_options: Vec::new(),
     };
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
@@ -886,7 +898,16 @@ fn solve_guess(
     if ip.mesh_continuation.is_empty() {
         return solve_on_mesh(model_path, s, ip, guess_arg, guess, out, quiet);
     }
-    let single = IpoptSettings { mesh_continuation: Vec::new(), coarse_exact_hessian: Vec::new(), coarse_tol: None, ..ip.clone() };
+    let single = IpoptSettings {
+        mesh_continuation: Vec::new(),
+        coarse_exact_hessian: Vec::new(),
+        coarse_tol: None,
+        coarse_options: Vec::new(),
+        ..ip.clone()
+    };
+    // The coarse stages' own options replace those of the same name.
+    let mut coarse_options: Vec<_> = ip.options.iter().filter(|(k, _)| !ip.coarse_options.iter().any(|(c, _)| c == k)).cloned().collect();
+    coarse_options.extend(ip.coarse_options.iter().cloned());
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the predgait executable: {e}"))?;
     let mut from = guess_arg.to_string();
     let mut stages = Vec::new();
@@ -896,7 +917,8 @@ fn solve_guess(
             [one] => *one,
             per_stage => per_stage[stage],
         };
-        let coarse_ip = IpoptSettings { exact_hessian: exact, tol: ip.coarse_tol.unwrap_or(ip.tol), ..single.clone() };
+        let coarse_ip =
+            IpoptSettings { exact_hessian: exact, tol: ip.coarse_tol.unwrap_or(ip.tol), options: coarse_options.clone(), ..single.clone() };
         let dir = out.join(format!("mesh-{n}"));
         if !quiet {
             eprintln!("mesh continuation: {n} intervals into {}", dir.display());
@@ -985,9 +1007,10 @@ fn solve_on_mesh(
         }
         opts.extra.push(("obj_scaling_factor".into(), predgait_ipopt::OptionValue::Num(objective_scaling)));
     }
-    if warm.is_some() {
+    if let Some(w) = &warm {
         let own = |k: &str| ip.options.iter().any(|(o, _)| o == k);
-        opts.extra.extend(predgait_ocp::solve::warm_start_options().into_iter().filter(|(k, _)| !own(k)));
+        let interpolated = w.interpolated_from.is_some();
+        opts.extra.extend(predgait_ocp::solve::warm_start_options(interpolated).into_iter().filter(|(k, _)| !own(k)));
     }
     opts.extra.extend(ip.options.iter().cloned());
     if ip.log {

@@ -449,6 +449,8 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
         ("mesh_continuation_hessian = \"bfgs\"", "mesh_continuation_hessian"),
         ("mesh_continuation_hessian = [\"exact\", \"exact\"]", "2 Hessians for 1 mesh_continuation stages"),
         ("mesh_continuation_tol = 0", "mesh_continuation_tol"),
+        ("[ipopt.mesh_continuation_options]\ntol = 1e-3", "ipopt.mesh_continuation_tol"),
+        ("[ipopt.mesh_continuation_options]\nbound_push = [1]", "ipopt.mesh_continuation_options.bound_push"),
     ] {
         std::fs::write(&cfg, format!("[ipopt]\nmesh_continuation = [2]\n{bad}\n")).unwrap();
         let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
@@ -458,8 +460,10 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The coarse stages take `mesh_continuation_hessian` (one per stage here)
-/// and `mesh_continuation_tol`; the problem's mesh keeps `hessian` and `tol`.
+/// The coarse stages take `mesh_continuation_hessian` (one per stage here),
+/// `mesh_continuation_tol` and `[ipopt.mesh_continuation_options]` (over
+/// `[ipopt.options]`); the problem's mesh keeps `hessian`, `tol` and
+/// `[ipopt.options]`.
 #[test]
 fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     let dir = std::env::temp_dir().join(format!("predgait-sim-cont-stage-{}", std::process::id()));
@@ -467,7 +471,8 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     let cfg = dir.join("cont.toml");
     std::fs::write(
         &cfg,
-        "[ipopt]\nhessian = \"exact\"\nmesh_continuation = [2, 3]\nmesh_continuation_hessian = [\"limited-memory\", \"exact\"]\nmesh_continuation_tol = 1e-3\n",
+        "[ipopt]\nhessian = \"exact\"\nmesh_continuation = [2, 3]\nmesh_continuation_hessian = [\"limited-memory\", \"exact\"]\nmesh_continuation_tol = 1e-3\n\
+         [ipopt.options]\nmumps_scaling = 0\nacceptable_iter = 12\n[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 1e-4\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -476,9 +481,20 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     for (n, hessian) in [(2, "limited-memory"), (3, "exact")] {
         let coarse = std::fs::read_to_string(out.join(format!("mesh-{n}/settings.toml"))).unwrap();
         assert!(coarse.contains(&format!("hessian = \"{hessian}\"")) && coarse.contains("tol = 0.001\n"), "{coarse}");
+        let options: Vec<&str> = coarse.split("[ipopt.options]\n").nth(1).unwrap_or_default().lines().collect();
+        let mut sorted = options.clone();
+        sorted.sort();
+        assert_eq!(sorted, ["acceptable_iter = 3", "acceptable_obj_change_tol = 0.0001", "mumps_scaling = 0"], "{coarse}");
     }
     let fine = std::fs::read_to_string(out.join("settings.toml")).unwrap();
     assert!(fine.contains("hessian = \"exact\"") && fine.contains("tol = 0.0001\n"), "{fine}");
+    assert!(
+        fine.split("[ipopt.mesh_continuation_options]\n")
+            .next()
+            .is_some_and(|f| f.contains("mumps_scaling = 0\n") && f.contains("acceptable_iter = 12\n"))
+            && fine.contains("[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 0.0001\n"),
+        "{fine}"
+    );
     assert!(
         fine.contains("mesh_continuation_hessian = [\"limited-memory\", \"exact\"]") && fine.contains("mesh_continuation_tol = 0.001"),
         "{fine}"

@@ -295,16 +295,27 @@ pub fn solve_from(
     Ok((r, multipliers))
 }
 
-/// IPOPT options for continuing from a solution (added where not set):
-/// IPOPT's warm-start pushes (1e-3) would move a converged point off its
-/// active bounds, and its mu_init (0.1) off the central path. Measured on
-/// BCN_CP1 (100 intervals, limited-memory Hessian) restarted from its own
-/// optimum: 84 iterations with IPOPT's defaults, 63 with these.
-pub fn warm_start_options() -> Vec<(String, OptionValue)> {
+/// IPOPT options for continuing from a solution (added where not set).
+///
+/// From a solution of the same problem (`interpolated = false`): IPOPT's
+/// warm-start pushes (1e-3) would move a converged point off its active
+/// bounds, and its mu_init (0.1) off the central path. Measured on BCN_CP1
+/// (100 intervals, limited-memory Hessian) restarted from its own optimum:
+/// 84 iterations with IPOPT's defaults, 63 with pushes 1e-9 and mu_init 1e-6.
+///
+/// From a solution interpolated from another mesh (`true`): the point is
+/// infeasible (at the new collocation points), and at pushes 1e-9 with
+/// mu 1e-6 the fraction-to-the-boundary rule cut the first ~20 steps to
+/// 0.1–10 %. Pushes 1e-3 and mu_init 1e-2 keep the start interior.
+/// Measured on Falisse_et_al_2022 (50 intervals from the same 10-interval
+/// solution, exact Hessian): 50 iterations with 1e-9/1e-6, 35 with
+/// 1e-6/1e-3, 41 with 1e-3/1e-2 (feasible to 5e-3 after 10 instead of 20).
+pub fn warm_start_options(interpolated: bool) -> Vec<(String, OptionValue)> {
+    let (push, mu) = if interpolated { (1e-3, 1e-2) } else { (1e-9, 1e-6) };
     vec![
-        ("warm_start_bound_push".into(), OptionValue::Num(1e-9)),
-        ("warm_start_mult_bound_push".into(), OptionValue::Num(1e-9)),
-        ("mu_init".into(), OptionValue::Num(1e-6)),
+        ("warm_start_bound_push".into(), OptionValue::Num(push)),
+        ("warm_start_mult_bound_push".into(), OptionValue::Num(push)),
+        ("mu_init".into(), OptionValue::Num(mu)),
     ]
 }
 

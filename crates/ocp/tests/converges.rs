@@ -159,7 +159,7 @@ fn bcn_cp1_warm_start_from_its_solution_converges_at_once() {
     predgait_ocp::solution_file::write(&file, &nlp, &written).unwrap();
     let sol = predgait_ocp::solution_file::read(&file, &nlp).unwrap();
     std::fs::remove_file(&file).ok();
-    let warm_opts = predgait_ipopt::SolverOptions { extra: predgait_ocp::solve::warm_start_options(), ..opts.clone() };
+    let warm_opts = predgait_ipopt::SolverOptions { extra: predgait_ocp::solve::warm_start_options(false), ..opts.clone() };
     let (warm, _) = predgait_ocp::solve::solve_from(&mut nlp, sol.x, Some(&sol.multipliers), &warm_opts, |_| true).unwrap();
     println!(
         "cold {} iterations, objective {:.6}; warm {} iterations, objective {:.6}",

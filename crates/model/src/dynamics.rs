@@ -8,8 +8,8 @@
 //! and projected on each coordinate's partial velocities.
 
 use crate::kinematics::{forward_kinematics, KinematicsData, Stage};
-use crate::math::{Scalar, Vec3};
-use crate::model::{rotate_inertia, Model};
+use crate::math::{Mat3, Scalar, Vec3};
+use crate::model::Model;
 
 /// Workspace for [`inverse_dynamics`].
 #[derive(Debug, Clone)]
@@ -100,8 +100,12 @@ pub fn inverse_dynamics_subset<T: Scalar>(
         let al = kin.angular_acceleration[b];
         let a_com = kin.linear_acceleration[b] + al.cross(&r) + w.cross(&w.cross(&r));
         let f = (a_com - g).scale_f64(body.mass);
-        let i_g = rotate_inertia(&x.rotation, &body.inertia);
-        let n_com = i_g.mul_vec(&al) + w.cross(&i_g.mul_vec(&w));
+        // Euler's equations in the body frame, n = R (I ω̇_B + ω_B × I ω_B)
+        // with ω_B = Rᵀω (the same as with the inertia rotated into ground,
+        // R I Rᵀ, in fewer products).
+        let (w_b, al_b) = (x.rotation.tr_mul_vec(&w), x.rotation.tr_mul_vec(&al));
+        let i_w = Mat3::<T>::const_mul_vec(&body.inertia, &w_b);
+        let n_com = x.rotation.mul_vec(&(Mat3::<T>::const_mul_vec(&body.inertia, &al_b) + w_b.cross(&i_w)));
         data.force[b] = f;
         data.moment[b] = n_com + com.cross(&f);
     }

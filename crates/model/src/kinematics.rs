@@ -132,7 +132,7 @@ pub fn forward_kinematics_subset<T: Scalar>(
         }
         let p = joint.parent;
         let x_gp = data.x_ground[p];
-        let x_gf = x_gp.compose_f64(&joint.x_parent_f);
+        let x_gf = if joint.x_parent_f == Transform::identity() { x_gp } else { x_gp.compose_f64(&joint.x_parent_f) };
         let r_gf = x_gf.rotation;
 
         // Relative motion of M in F (expressed in F).
@@ -153,8 +153,9 @@ pub fn forward_kinematics_subset<T: Scalar>(
         let omega_speeds = joint.angular_velocity_speeds;
         for (k, rot) in joint.rotations.iter().enumerate() {
             let (th, mut thd, mut thdd) = axis_motion(rot, q, qdot, qddot, stage);
-            // Ball/Free: u is ω_FM in F, so each speed drives a fixed F axis.
-            let w_axis = if omega_speeds { Vec3::from_f64(rot.axis) } else { r_fm.mul_vec_f64(&rot.axis) };
+            // Ball/Free: u is ω_FM in F, so each speed drives a fixed F axis
+            // (as does the first rotation of any joint: r_fm is still 1).
+            let w_axis = if omega_speeds || k == 0 { Vec3::from_f64(rot.axis) } else { r_fm.mul_vec_f64(&rot.axis) };
             if omega_speeds {
                 let ci = rot.coordinate.expect("ball/free rotations have coordinates");
                 if stage >= Stage::Velocity {
@@ -167,7 +168,7 @@ pub fn forward_kinematics_subset<T: Scalar>(
             if stage >= Stage::Velocity {
                 if stage >= Stage::Acceleration {
                     al_fm = al_fm + w_axis.scale(thdd);
-                    if !simbody && !omega_speeds {
+                    if !simbody && !omega_speeds && k > 0 {
                         // d/dt w_axis = ω_FM(preceding rotations) × w_axis
                         al_fm = al_fm + w_fm.cross(&w_axis).scale(thd);
                     }
@@ -176,7 +177,8 @@ pub fn forward_kinematics_subset<T: Scalar>(
             }
             ws[k] = w_axis;
             thds[k] = thd;
-            r_fm = r_fm.mul_mat(&Mat3::axis_angle(rot.axis, th));
+            let r_k = Mat3::axis_angle(rot.axis, th);
+            r_fm = if k == 0 { r_k } else { r_fm.mul_mat(&r_k) };
         }
         if simbody && stage >= Stage::Acceleration {
             let first = joint.coordinates.first().copied();
@@ -202,18 +204,26 @@ pub fn forward_kinematics_subset<T: Scalar>(
         let (mut p_fm, mut v_fm, mut a_fm) = (zero, zero, zero);
         for tr in &joint.translations {
             let (s, sd, sdd) = axis_motion(tr, q, qdot, qddot, stage);
-            let t = Vec3::from_f64(tr.axis);
-            p_fm = p_fm + t.scale(s);
+            // The constant axis times the scalar (not a lifted vector product).
+            let along = |x: T| Vec3(tr.axis.map(|a| x * a));
+            p_fm = p_fm + along(s);
             if stage >= Stage::Velocity {
-                v_fm = v_fm + t.scale(sd);
+                v_fm = v_fm + along(sd);
             }
             if stage >= Stage::Acceleration {
-                a_fm = a_fm + t.scale(sdd);
+                a_fm = a_fm + along(sdd);
             }
         }
 
-        let x_gm = x_gf.compose(&Transform { rotation: r_fm, translation: p_fm });
-        let x_gb = x_gm.compose_f64(&joint.x_m_child);
+        // Most joints only rotate: their M origin is F's (the products with
+        // p_fm, v_fm and a_fm below are then exact zeros and skipped).
+        let translates = !joint.translations.is_empty();
+        let x_gm = if translates {
+            x_gf.compose(&Transform { rotation: r_fm, translation: p_fm })
+        } else {
+            Transform { rotation: r_gf.mul_mat(&r_fm), translation: x_gf.translation }
+        };
+        let x_gb = if joint.x_m_child == Transform::identity() { x_gm } else { x_gm.compose_f64(&joint.x_m_child) };
         let b = joint.child;
         data.x_ground[b] = x_gb;
         let o_m = x_gm.translation;
@@ -245,23 +255,28 @@ pub fn forward_kinematics_subset<T: Scalar>(
             let o_p = x_gp.translation;
             let o_f = x_gf.translation;
             let d = o_f - o_p;
-            let pr = r_gf.mul_vec(&p_fm);
+            let (pr, v_rel) = if translates { (r_gf.mul_vec(&p_fm), r_gf.mul_vec(&v_fm)) } else { (zero, zero) };
             let w_rel = r_gf.mul_vec(&w_fm);
-            let v_rel = r_gf.mul_vec(&v_fm);
             let w_b = w_p + w_rel;
             let v_of = data.linear_velocity[p] + w_p.cross(&d);
-            let v_om = v_of + w_p.cross(&pr) + v_rel;
+            let v_om = if translates { v_of + w_p.cross(&pr) + v_rel } else { v_of };
+            // The body origin's offset from M (zero, and skipped, for most joints).
+            let offset = joint.x_m_child.translation.0 != [0.0; 3];
             let e = x_gb.translation - o_m;
             data.angular_velocity[b] = w_b;
-            data.linear_velocity[b] = v_om + w_b.cross(&e);
+            data.linear_velocity[b] = if offset { v_om + w_b.cross(&e) } else { v_om };
 
             if stage >= Stage::Acceleration {
                 let al_p = data.angular_acceleration[p];
                 let al_b = al_p + r_gf.mul_vec(&al_fm) + w_p.cross(&w_rel);
                 let a_of = data.linear_acceleration[p] + al_p.cross(&d) + w_p.cross(&w_p.cross(&d));
-                let a_om = a_of + al_p.cross(&pr) + w_p.cross(&w_p.cross(&pr)) + w_p.cross(&v_rel).scale_f64(2.0) + r_gf.mul_vec(&a_fm);
+                let a_om = if translates {
+                    a_of + al_p.cross(&pr) + w_p.cross(&w_p.cross(&pr)) + w_p.cross(&v_rel).scale_f64(2.0) + r_gf.mul_vec(&a_fm)
+                } else {
+                    a_of
+                };
                 data.angular_acceleration[b] = al_b;
-                data.linear_acceleration[b] = a_om + al_b.cross(&e) + w_b.cross(&w_b.cross(&e));
+                data.linear_acceleration[b] = if offset { a_om + al_b.cross(&e) + w_b.cross(&w_b.cross(&e)) } else { a_om };
             }
         }
     }

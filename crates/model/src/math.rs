@@ -243,6 +243,15 @@ impl<T: Scalar> Mat3<T> {
         }
         r
     }
+    /// `m · v` with a constant `m` (e.g. a body's inertia).
+    #[inline]
+    pub fn const_mul_vec(m: &[[f64; 3]; 3], v: &Vec3<T>) -> Vec3<T> {
+        Vec3([
+            v.0[0] * m[0][0] + v.0[1] * m[0][1] + v.0[2] * m[0][2],
+            v.0[0] * m[1][0] + v.0[1] * m[1][1] + v.0[2] * m[1][2],
+            v.0[0] * m[2][0] + v.0[1] * m[2][1] + v.0[2] * m[2][2],
+        ])
+    }
     /// `self · v` with a constant `v`.
     #[inline]
     pub fn mul_vec_f64(&self, v: &[f64; 3]) -> Vec3<T> {

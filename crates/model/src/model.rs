@@ -509,8 +509,3 @@ fn solve3(a: &Mat3<f64>, b: [f64; 3]) -> [f64; 3] {
     }
     x
 }
-
-/// Inertia about the mass center rotated to ground: R I Rᵀ.
-pub fn rotate_inertia<T: crate::math::Scalar>(r: &Mat3<T>, i: &[[f64; 3]; 3]) -> Mat3<T> {
-    r.mul_mat_f64(i).mul_mat(&r.transpose())
-}

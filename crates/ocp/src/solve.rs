@@ -309,7 +309,9 @@ pub fn solve_from(
 /// 0.1–10 %. Pushes 1e-3 and mu_init 1e-2 keep the start interior.
 /// Measured on Falisse_et_al_2022 (50 intervals from the same 10-interval
 /// solution, exact Hessian): 50 iterations with 1e-9/1e-6, 35 with
-/// 1e-6/1e-3, 41 with 1e-3/1e-2 (feasible to 5e-3 after 10 instead of 20).
+/// 1e-6/1e-3, 41 with 1e-3/1e-2 (feasible to 5e-3 after 10 instead of 20);
+/// from a coarse solution stopped at IPOPT's acceptable level, 45 with
+/// 1e-6/1e-3 and 30 with 1e-3/1e-2.
 pub fn warm_start_options(interpolated: bool) -> Vec<(String, OptionValue)> {
     let (push, mu) = if interpolated { (1e-3, 1e-2) } else { (1e-9, 1e-6) };
     vec![

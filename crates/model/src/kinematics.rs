@@ -262,7 +262,7 @@ pub fn forward_kinematics_subset<T: Scalar>(
             let v_om = if translates { v_of + w_p.cross(&pr) + v_rel } else { v_of };
             // The body origin's offset from M (zero, and skipped, for most joints).
             let offset = joint.x_m_child.translation.0 != [0.0; 3];
-            let e = x_gb.translation - o_m;
+            let e = if offset { x_gb.translation - o_m } else { zero };
             data.angular_velocity[b] = w_b;
             data.linear_velocity[b] = if offset { v_om + w_b.cross(&e) } else { v_om };
 

@@ -5,6 +5,7 @@
 
 pub mod bounds;
 pub mod collocation;
+pub mod hyper_dual;
 pub mod point;
 pub mod results;
 pub mod setup;

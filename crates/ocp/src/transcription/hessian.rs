@@ -5,7 +5,7 @@
 //! the Lagrangian needs: Φ = Σᵣ λᵣ outᵣ + σ c (k Σₘ Ėₘᵖ + c_T Σᵢ T_p,ᵢ²),
 //! the cost's metabolic term taken per muscle (PredSim's form). Each part's
 //! Hessian is computed exactly by forward-over-forward AD (hyper-dual
-//! numbers, `HyperDualSVec64<K, K>`) over its own inputs in chunks of K:
+//! numbers, [`HyperDual<K>`]) over its own inputs in chunks of K:
 //! a muscle's (a, F̃ᵀ, ȧ, dF̃ᵀ/dt and the q, q̇ it spans), the skeleton's
 //! q, q̇ with each other. The skeleton is affine in q̈ (and linear in the
 //! actuator activations): with M(q) the symmetric mass matrix,
@@ -15,13 +15,14 @@
 //! are added analytically; periodicity and the average speed are linear.
 
 use super::GaitNlp;
+use crate::hyper_dual::{HessianDual, HyperDual};
 use crate::point::{EvalMask, PointLayout, SkeletonPart, Workspace};
-use num_dual::{Derivative, Dual64, HyperDualSVec64};
+use num_dual::{Dual64, DualNum};
 use predgait_model::Model;
 use rayon::prelude::*;
 
 const K: usize = 8;
-type Hd = HyperDualSVec64<K, K>;
+type Hd = HyperDual<K>;
 
 /// One hyper-dual pass: the part it evaluates and the two input chunks
 /// seeded (ε₁ on `a`, ε₂ on `b`; `a == b` on diagonal blocks).
@@ -61,6 +62,10 @@ pub struct HessianPattern {
     pub direct_muscles: bool,
     /// The skeleton's blocks by subtree ([`GaitNlp::enable_exact_hessian_with`]).
     skeleton_by_subtree: bool,
+    /// The passes by num-dual's `HyperDualSVec64<K, K>` instead of
+    /// [`HyperDual<K>`] (the same values; the baseline of `bench_ocp --
+    /// jacobian`).
+    pub num_dual_hyper_duals: bool,
     /// Per collocation point and state: positions of (t_f, rate variable)
     /// and, with a decay term, (t_f, state).
     defect_pos: Vec<Vec<(usize, Option<usize>)>>,
@@ -96,6 +101,14 @@ impl GaitNlp {
     pub fn use_direct_muscle_hessian(&mut self, on: bool) {
         if let Some(h) = self.hessian.as_mut() {
             h.direct_muscles = on;
+        }
+    }
+
+    /// Evaluate the passes with num-dual's hyper-dual numbers (`true`, the
+    /// baseline) or with [`HyperDual`] (`false`, the default).
+    pub fn use_num_dual_hyper_duals(&mut self, on: bool) {
+        if let Some(h) = self.hessian.as_mut() {
+            h.num_dual_hyper_duals = on;
         }
     }
 
@@ -236,6 +249,7 @@ impl GaitNlp {
             qqdd_pos,
             diag_pos,
             direct_muscles: true,
+            num_dual_hyper_duals: false,
             skeleton_by_subtree,
             defect_pos,
         });
@@ -255,7 +269,7 @@ impl GaitNlp {
         let hp = self.hessian.take().expect("enable_exact_hessian first");
         vals.iter_mut().for_each(|v| *v = 0.0);
         let l = self.layout;
-        let (nq, nm, nc) = (l.nq, l.nm, l.n_constraints());
+        let (nq, nm) = (l.nq, l.nm);
         let w = self.settings.weights.clone();
         let n = self.settings.mesh_intervals as f64;
         let scale = 1.0 / (self.settings.speed * n);
@@ -267,67 +281,20 @@ impl GaitNlp {
         let dynamics = &self.dynamics;
         let rows: Vec<usize> = (0..self.n_collocation()).map(|c| self.row_point(c)).collect();
         let b_weights = self.radau.b;
-        let per_point: Vec<Vec<f64>> = inputs
-            .par_iter()
-            .enumerate()
-            .map_init(
-                || {
-                    (
-                        Workspace::<Hd>::new(&dynamics.model),
-                        vec![Hd::from_re(0.0); l.n_outputs()],
-                        vec![Hd::from_re(0.0); l.n_inputs()],
-                        Workspace::<Dual64>::new(&dynamics.model),
-                        [vec![Dual64::from(0.0); l.n_outputs()], vec![Dual64::from(0.0); l.n_outputs()]],
-                        vec![Dual64::from(0.0); l.n_inputs()],
-                    )
-                },
-                |(ws, out, xh, wsd, outd, xd), (c, inp)| {
-                    let lam = &lambda[rows[c]..rows[c] + nc];
-                    let cf = obj_factor * b_weights[c % 3] * scale;
-                    let mut values = Vec::new();
-                    for (v, &xi) in xh.iter_mut().zip(inp) {
-                        *v = Hd::from_re(xi);
-                    }
-                    for b in &hp.blocks {
-                        let h = match (&b.muscle, hp.direct_muscles) {
-                            (Some((m, a_local, b_local)), true) => {
-                                muscle_block(dynamics, *m, inp, a_local, b_local, lam, cf * k_met, p_met)
-                            }
-                            _ => skeleton_block(dynamics, b, inp, xh, out, ws, lam, cf, k_met, p_met, &c_tp),
-                        };
-                        for ia in 0..b.a.len() {
-                            for ib in 0..b.b.len() {
-                                if !b.diagonal || ia >= ib {
-                                    values.push(h[(ia, ib)]);
-                                }
-                            }
-                        }
-                    }
-                    // (q_k, q̈_j): ∂/∂q_k of (M(q) λ_dyn)_j = out_dyn_j(q, q̇, λ_dyn) − out_dyn_j(q, q̇, 0)
-                    // (out_dyn = τ / scale, so λ_dyn applies to out_dyn as it is).
-                    let skel = EvalMask { skeleton: true, muscles: vec![false; nm] };
-                    for pass in &hp.qqdd {
-                        for (side, o) in outd.iter_mut().enumerate() {
-                            for (j, (v, &xi)) in xd.iter_mut().zip(inp).enumerate() {
-                                *v = Dual64::from(xi);
-                                if j >= l.qdd(0) && j < l.qdd(0) + nq {
-                                    *v = Dual64::from(if side == 0 { lam[l.out_dyn(j - l.qdd(0))] } else { 0.0 });
-                                }
-                            }
-                            xd[l.q(pass.k)].eps = 1.0;
-                            match &pass.part {
-                                Some(part) => dynamics.eval_skeleton_part(xd, o, wsd, part),
-                                None => dynamics.eval_parts(xd, o, wsd, Some(&skel)),
-                            }
-                        }
-                        for &j in &pass.j {
-                            values.push(outd[0][l.out_dyn(j)].eps - outd[1][l.out_dyn(j)].eps);
-                        }
-                    }
-                    values
-                },
-            )
-            .collect();
+        let ctx = PointContext {
+            hp: &hp,
+            dynamics,
+            inputs: &inputs,
+            rows: &rows,
+            lambda,
+            obj_factor,
+            b_weights,
+            scale,
+            k_met,
+            p_met,
+            c_tp: &c_tp,
+        };
+        let per_point = if hp.num_dual_hyper_duals { ctx.values::<num_dual::HyperDualSVec64<K, K>>() } else { ctx.values::<Hd>() };
         for (c, v) in per_point.iter().enumerate() {
             let (pairs, cross) = v.split_at(hp.point_pos[c].len());
             for (&p, &h) in hp.point_pos[c].iter().zip(pairs) {
@@ -373,6 +340,94 @@ impl GaitNlp {
     }
 }
 
+/// What each collocation point's Hessian passes need.
+#[derive(Clone, Copy)]
+struct PointContext<'a> {
+    hp: &'a HessianPattern,
+    dynamics: &'a crate::point::PointDynamics,
+    inputs: &'a [Vec<f64>],
+    rows: &'a [usize],
+    lambda: &'a [f64],
+    obj_factor: f64,
+    b_weights: [f64; 3],
+    scale: f64,
+    k_met: f64,
+    p_met: i32,
+    c_tp: &'a [f64],
+}
+
+impl PointContext<'_> {
+    /// Per collocation point (in parallel), the values of its local pairs
+    /// (in the order of the pattern's blocks) and then of its (q_k, q̈_j)
+    /// entries, by hyper-dual numbers of type H.
+    fn values<H: HessianDual<K>>(&self) -> Vec<Vec<f64>> {
+        let PointContext { hp, dynamics, inputs, rows, lambda, obj_factor, b_weights, scale, k_met, p_met, c_tp } = *self;
+        let l = dynamics.layout;
+        let (nq, nm, nc) = (l.nq, l.nm, l.n_constraints());
+        inputs
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || {
+                    (
+                        Workspace::<H>::new(&dynamics.model),
+                        vec![H::from(0.0); l.n_outputs()],
+                        vec![H::from(0.0); l.n_inputs()],
+                        Workspace::<Dual64>::new(&dynamics.model),
+                        [vec![Dual64::from(0.0); l.n_outputs()], vec![Dual64::from(0.0); l.n_outputs()]],
+                        vec![Dual64::from(0.0); l.n_inputs()],
+                    )
+                },
+                |(ws, out, xh, wsd, outd, xd), (c, inp)| {
+                    let lam = &lambda[rows[c]..rows[c] + nc];
+                    let cf = obj_factor * b_weights[c % 3] * scale;
+                    let mut values = Vec::new();
+                    for (v, &xi) in xh.iter_mut().zip(inp) {
+                        *v = H::from(xi);
+                    }
+                    for b in &hp.blocks {
+                        let h = match (&b.muscle, hp.direct_muscles) {
+                            (Some((m, a_local, b_local)), true) => {
+                                muscle_block::<H>(dynamics, *m, inp, a_local, b_local, lam, cf * k_met, p_met)
+                            }
+                            _ => skeleton_block(dynamics, b, inp, xh, out, ws, lam, cf, k_met, p_met, c_tp),
+                        };
+                        for ia in 0..b.a.len() {
+                            for ib in 0..b.b.len() {
+                                if !b.diagonal || ia >= ib {
+                                    values.push(h[(ia, ib)]);
+                                }
+                            }
+                        }
+                    }
+                    // (q_k, q̈_j): ∂/∂q_k of (M(q) λ_dyn)_j = out_dyn_j(q, q̇, λ_dyn) − out_dyn_j(q, q̇, 0)
+                    // (out_dyn = τ / scale, so λ_dyn applies to out_dyn as it is).
+                    let skel = EvalMask { skeleton: true, muscles: vec![false; nm] };
+                    for pass in &hp.qqdd {
+                        for (side, o) in outd.iter_mut().enumerate() {
+                            for (j, (v, &xi)) in xd.iter_mut().zip(inp).enumerate() {
+                                *v = Dual64::from(xi);
+                                if j >= l.qdd(0) && j < l.qdd(0) + nq {
+                                    *v = Dual64::from(if side == 0 { lam[l.out_dyn(j - l.qdd(0))] } else { 0.0 });
+                                }
+                            }
+                            xd[l.q(pass.k)].eps = 1.0;
+                            match &pass.part {
+                                Some(part) => dynamics.eval_skeleton_part(xd, o, wsd, part),
+                                None => dynamics.eval_parts(xd, o, wsd, Some(&skel)),
+                            }
+                        }
+                        for &j in &pass.j {
+                            values.push(outd[0][l.out_dyn(j)].eps - outd[1][l.out_dyn(j)].eps);
+                        }
+                    }
+                    values
+                },
+            )
+            .collect()
+    }
+}
+
 /// One muscle's block of the Hessian at a collocation point, of the
 /// muscle's terms of the point's Lagrangian as
 /// [`crate::point::PointDynamics::eval_parts`] forms them: Φₘ =
@@ -380,7 +435,7 @@ impl GaitNlp {
 /// plus c·Ėₘᵖ, by hyper-duals over its own inputs only (ε₁ on positions
 /// `a`, ε₂ on `b`).
 #[allow(clippy::too_many_arguments)]
-fn muscle_block(
+fn muscle_block<H: HessianDual<K>>(
     dynamics: &crate::point::PointDynamics,
     m: usize,
     inp: &[f64],
@@ -393,15 +448,15 @@ fn muscle_block(
     let l = dynamics.layout;
     let span = &dynamics.surrogates.muscles[m].coordinate_indices;
     let nc = span.len();
-    let mut local = [Hd::from_re(0.0); 4 + 2 * crate::point::MAX_SPANNED];
+    let mut local = [H::from(0.0); 4 + 2 * crate::point::MAX_SPANNED];
     for (k, j) in muscle_inputs(&l, m, span).into_iter().enumerate() {
-        local[k] = Hd::from_re(inp[j]);
+        local[k] = H::from(inp[j]);
     }
     for (i, &p) in a.iter().enumerate() {
-        local[p].eps1 = Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
+        local[p].seed1(i);
     }
     for (i, &p) in b.iter().enumerate() {
-        local[p].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
+        local[p].seed2(i);
     }
     let o = dynamics.eval_muscle(m, &local[4..4 + nc], &local[4 + nc..4 + 2 * nc], [local[0], local[1], local[2], local[3]]);
     let mut phi = o.hill_residual * lam[l.out_hill(m)]
@@ -411,9 +466,9 @@ fn muscle_block(
         phi -= o.moment_arms[j] * o.tendon_force * (lam[l.out_dyn(c)] / dynamics.dynamics_scale);
     }
     if c_met != 0.0 {
-        phi += num_dual::DualNum::powi(&o.metabolic_rate, p_met) * c_met;
+        phi += DualNum::powi(&o.metabolic_rate, p_met) * c_met;
     }
-    phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>)
+    nalgebra::SMatrix::from_fn(|i, j| phi.eps12(i, j))
 }
 
 /// A block of the point's Lagrangian by hyper-duals through the point
@@ -421,13 +476,13 @@ fn muscle_block(
 /// with `direct_muscles` off, the muscles' too): `xh` holds the point's
 /// inputs as real parts and is left so.
 #[allow(clippy::too_many_arguments)]
-fn skeleton_block(
+fn skeleton_block<H: HessianDual<K>>(
     dynamics: &crate::point::PointDynamics,
     b: &Block,
     inp: &[f64],
-    xh: &mut [Hd],
-    out: &mut [Hd],
-    ws: &mut Workspace<Hd>,
+    xh: &mut [H],
+    out: &mut [H],
+    ws: &mut Workspace<H>,
     lam: &[f64],
     cf: f64,
     k_met: f64,
@@ -437,10 +492,10 @@ fn skeleton_block(
     let l = dynamics.layout;
     let (nq, nm) = (l.nq, l.nm);
     for (i, &j) in b.a.iter().enumerate() {
-        xh[j].eps1 = Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
+        xh[j].seed1(i);
     }
     for (i, &j) in b.b.iter().enumerate() {
-        xh[j].eps2 = Derivative::derivative_generic(nalgebra::Const::<1>, nalgebra::Const::<K>, i);
+        xh[j].seed2(i);
     }
     match &b.skeleton {
         Some(part) => dynamics.eval_skeleton_part(xh, out, ws, part),
@@ -448,19 +503,19 @@ fn skeleton_block(
     }
     // Unseed for the next pass (the real parts stay).
     for &j in b.a.iter().chain(&b.b) {
-        xh[j] = Hd::from_re(inp[j]);
+        xh[j] = H::from(inp[j]);
     }
-    let mut phi = Hd::from_re(0.0);
+    let mut phi = H::from(0.0);
     for (r, &lr) in lam.iter().enumerate() {
         if lr != 0.0 {
             phi += out[r] * lr;
         }
     }
     if cf != 0.0 {
-        let mut cost = Hd::from_re(0.0);
+        let mut cost = H::from(0.0);
         for m in 0..nm {
             if b.mask.muscles[m] {
-                cost += num_dual::DualNum::powi(&out[l.out_edot(m)], p_met) * k_met;
+                cost += DualNum::powi(&out[l.out_edot(m)], p_met) * k_met;
             }
         }
         if b.mask.skeleton {
@@ -471,7 +526,7 @@ fn skeleton_block(
         }
         phi += cost * cf;
     }
-    phi.eps1eps2.unwrap_generic(nalgebra::Const::<K>, nalgebra::Const::<K>)
+    nalgebra::SMatrix::from_fn(|i, j| phi.eps12(i, j))
 }
 
 /// The skeleton's q, q̇ inputs in chunks of at most K that follow the

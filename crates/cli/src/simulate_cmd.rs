@@ -24,6 +24,9 @@ struct IpoptSettings {
     exact_hessian: bool,
     /// Write IPOPT's own log (print level 5) to DIR/ipopt.log.
     log: bool,
+    /// With the exact Hessian, start each iteration's inertia correction
+    /// from the previous one (`SolverOptions::carry_inertia_correction`).
+    carry_inertia_correction: bool,
     /// Scale the objective as IPOPT's gradient-based scaling would scale
     /// PredSim's form of it (`objective_scaling = "predsim"`), instead of
     /// leaving IPOPT to scale predgait's form (`"ipopt"`).
@@ -210,6 +213,9 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                 ("ipopt", "options") => ip.options = ipopt_options(v, &file, &k)?,
                 ("ipopt", "mesh_continuation_options") => ip.coarse_options = ipopt_options(v, &file, &k)?,
                 ("ipopt", "log") => ip.log = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?,
+                ("ipopt", "carry_inertia_correction") => {
+                    ip.carry_inertia_correction = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?
+                }
                 ("ipopt", "mesh_continuation") => {
                     let bad = || format!("{file}: {k}: expected a list of mesh-interval counts, e.g. [10], found {v}");
                     let list = v.as_array().ok_or_else(bad)?;
@@ -576,6 +582,9 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if ip.log {
         out += "log = true\n";
     }
+    if ip.carry_inertia_correction {
+        out += "carry_inertia_correction = true\n";
+    }
     if !ip.mesh_continuation.is_empty() {
         out += &format!("mesh_continuation = {:?}\n", ip.mesh_continuation);
     }
@@ -667,6 +676,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
         options: Vec::new(),
         exact_hessian: false,
         log: false,
+        carry_inertia_correction: false,
         predsim_objective_scaling: false,
         mesh_continuation: Vec::new(),
         coarse_exact_hessian: Vec::new(),
@@ -983,8 +993,13 @@ fn solve_on_mesh(
         );
         eprintln!(" iter      objective     inf_pr     inf_du   time");
     }
-    let mut opts =
-        predgait_ipopt::SolverOptions { tol: ip.tol, max_iter: ip.max_iter, mu_strategy: ip.mu_strategy.clone(), ..Default::default() };
+    let mut opts = predgait_ipopt::SolverOptions {
+        tol: ip.tol,
+        max_iter: ip.max_iter,
+        mu_strategy: ip.mu_strategy.clone(),
+        carry_inertia_correction: ip.carry_inertia_correction,
+        ..Default::default()
+    };
     if let Some(t) = ip.constr_viol_tol {
         opts.extra.push(("constr_viol_tol".into(), predgait_ipopt::OptionValue::Num(t)));
     }

@@ -449,6 +449,7 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
         ("mesh_continuation_hessian = \"bfgs\"", "mesh_continuation_hessian"),
         ("mesh_continuation_hessian = [\"exact\", \"exact\"]", "2 Hessians for 1 mesh_continuation stages"),
         ("mesh_continuation_tol = 0", "mesh_continuation_tol"),
+        ("carry_inertia_correction = 1", "ipopt.carry_inertia_correction"),
         ("[ipopt.mesh_continuation_options]\ntol = 1e-3", "ipopt.mesh_continuation_tol"),
         ("[ipopt.mesh_continuation_options]\nbound_push = [1]", "ipopt.mesh_continuation_options.bound_push"),
     ] {
@@ -471,7 +472,7 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     let cfg = dir.join("cont.toml");
     std::fs::write(
         &cfg,
-        "[ipopt]\nhessian = \"exact\"\nmesh_continuation = [2, 3]\nmesh_continuation_hessian = [\"limited-memory\", \"exact\"]\nmesh_continuation_tol = 1e-3\n\
+        "[ipopt]\nhessian = \"exact\"\ncarry_inertia_correction = true\nmesh_continuation = [2, 3]\nmesh_continuation_hessian = [\"limited-memory\", \"exact\"]\nmesh_continuation_tol = 1e-3\n\
          [ipopt.options]\nmumps_scaling = 0\nacceptable_iter = 12\n[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 1e-4\n",
     )
     .unwrap();
@@ -481,6 +482,7 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     for (n, hessian) in [(2, "limited-memory"), (3, "exact")] {
         let coarse = std::fs::read_to_string(out.join(format!("mesh-{n}/settings.toml"))).unwrap();
         assert!(coarse.contains(&format!("hessian = \"{hessian}\"")) && coarse.contains("tol = 0.001\n"), "{coarse}");
+        assert!(coarse.contains("carry_inertia_correction = true\n"), "{coarse}");
         let options: Vec<&str> = coarse.split("[ipopt.options]\n").nth(1).unwrap_or_default().lines().collect();
         let mut sorted = options.clone();
         sorted.sort();
@@ -488,6 +490,7 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     }
     let fine = std::fs::read_to_string(out.join("settings.toml")).unwrap();
     assert!(fine.contains("hessian = \"exact\"") && fine.contains("tol = 0.0001\n"), "{fine}");
+    assert!(fine.contains("carry_inertia_correction = true\n"), "{fine}");
     assert!(
         fine.split("[ipopt.mesh_continuation_options]\n")
             .next()

@@ -312,10 +312,12 @@ pub fn solve<P: Nlp>(
     let (jac_rows, jac_cols) = structure(&problem.jacobian_structure(), m, n, "Jacobian")?;
     let hess = problem.hessian_structure();
     let exact_hessian = hess.is_some();
-    let (hess_rows, hess_cols) = match &hess {
+    let (mut hess_rows, mut hess_cols) = match &hess {
         Some(h) => structure(h, n, n, "Hessian")?,
         None => (Vec::new(), Vec::new()),
     };
+    let hess_user_nnz = hess_rows.len();
+    let carry = (exact_hessian && opts.carry_inertia_correction).then(|| InertiaCarry::new(n, &mut hess_rows, &mut hess_cols));
     let nele_jac = to_index(jac_rows.len(), "Jacobian nonzeros")?;
     let nele_hess = to_index(hess_rows.len(), "Hessian nonzeros")?;
 
@@ -433,6 +435,8 @@ pub fn solve<P: Nlp>(
         jac_cols,
         hess_rows,
         hess_cols,
+        hess_user_nnz,
+        carry,
         last_x: vec![0.0; n],
         have_x: false,
         last_iterate: None,
@@ -546,6 +550,77 @@ fn structure(entries: &[(usize, usize)], rows: usize, cols: usize, what: &str) -
     Ok((r, c))
 }
 
+/// The inertia correction carried from one iteration to the next
+/// ([`SolverOptions::carry_inertia_correction`]).
+///
+/// IPOPT factors each iteration's KKT matrix first with the Hessian as it
+/// is and, if the inertia is wrong (negative curvature), again with
+/// δ_x = δ_last / 3, ×8 until the inertia is right (Wächter & Biegler 2006,
+/// Algorithm IC, with `perturb_dec_fact` 1/3): in a stretch of iterations
+/// that each need a correction, each costs at least two factorizations.
+/// Here the Hessian handed to IPOPT already holds δ_x on its diagonal,
+/// from the correction last known to have worked, so that the first
+/// factorization usually has the right inertia; IPOPT still corrects on
+/// top where it does not. The correction of a step is reported at the
+/// intermediate callback after the next Hessian evaluation, so the
+/// correction known to have worked is that of the step before the last:
+/// δ_next = max(δ added then + IPOPT's δ_x then, δ added last) / 3 (a
+/// decay by 1/3 per iteration where none was needed); none in the
+/// restoration phase.
+pub struct InertiaCarry {
+    /// Position of each variable's diagonal entry in the Hessian values.
+    diagonal: Vec<usize>,
+    /// δ added at the latest and the previous Hessian evaluation.
+    added: [f64; 2],
+    /// δ to add at the next evaluation.
+    next: f64,
+}
+
+impl InertiaCarry {
+    /// Decrease per iteration (IPOPT's `perturb_dec_fact`).
+    const DECREASE: f64 = 1.0 / 3.0;
+
+    /// Appends the diagonal entries missing from the structure (their values
+    /// stay zero but for δ).
+    fn new(n: usize, rows: &mut Vec<Index>, cols: &mut Vec<Index>) -> Self {
+        let mut diagonal = vec![usize::MAX; n];
+        for (k, (&r, &c)) in rows.iter().zip(cols.iter()).enumerate() {
+            if r == c && diagonal[r as usize] == usize::MAX {
+                diagonal[r as usize] = k;
+            }
+        }
+        for (i, d) in diagonal.iter_mut().enumerate() {
+            if *d == usize::MAX {
+                *d = rows.len();
+                rows.push(i as Index);
+                cols.push(i as Index);
+            }
+        }
+        InertiaCarry { diagonal, added: [0.0; 2], next: 0.0 }
+    }
+
+    /// Add δ to the diagonal of a Hessian evaluation.
+    fn add_to(&mut self, vals: &mut [f64]) {
+        let d = self.next;
+        self.added = [d, self.added[0]];
+        if d > 0.0 {
+            for &k in &self.diagonal {
+                vals[k] += d;
+            }
+        }
+    }
+
+    /// IPOPT's δ_x of the step reported at this intermediate callback (the
+    /// step from the evaluation before the latest).
+    fn observe(&mut self, regularization: f64, restoration: bool) {
+        let total = self.added[1] + regularization.max(0.0);
+        self.next = if restoration { 0.0 } else { total.max(self.added[0]) * Self::DECREASE };
+        if self.next < 1e-20 {
+            self.next = 0.0;
+        }
+    }
+}
+
 struct Best {
     x: Vec<f64>,
     iter: i32,
@@ -563,6 +638,9 @@ struct State<'a, P> {
     jac_cols: Vec<Index>,
     hess_rows: Vec<Index>,
     hess_cols: Vec<Index>,
+    /// Entries of the problem's own Hessian structure (the first ones).
+    hess_user_nnz: usize,
+    carry: Option<InertiaCarry>,
     /// x of the most recent evaluation callback.
     last_x: Vec<f64>,
     have_x: bool,
@@ -814,7 +892,13 @@ extern "C" fn eval_h<P: Nlp>(
         let lam: &[f64] = if m == 0 || lambda.is_null() { &[] } else { unsafe { std::slice::from_raw_parts(lambda, m as usize) } };
         debug_assert_eq!(lam.len(), st.m);
         let vals: &mut [f64] = if nnz == 0 { &mut [] } else { unsafe { std::slice::from_raw_parts_mut(values, nnz) } };
-        st.eval(Kind::Hessian, |p, x| p.hessian_values(x, obj_factor, lam, vals))
+        let (own, added) = vals.split_at_mut(st.hess_user_nnz);
+        added.iter_mut().for_each(|v| *v = 0.0);
+        let ok = st.eval(Kind::Hessian, |p, x| p.hessian_values(x, obj_factor, lam, own));
+        if let Some(c) = st.carry.as_mut() {
+            c.add_to(vals);
+        }
+        ok
     })
 }
 
@@ -840,6 +924,9 @@ extern "C" fn intermediate<P: Nlp>(
             return FALSE;
         }
         st.iterations = iter_count;
+        if let Some(c) = st.carry.as_mut() {
+            c.observe(regularization_size, alg_mod == 1);
+        }
         let info = IterationInfo {
             iter: iter_count,
             restoration: alg_mod == 1,

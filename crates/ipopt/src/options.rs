@@ -112,6 +112,10 @@ pub struct SolverOptions {
     /// Iterates with primal infeasibility `inf_pr` at or below this count as feasible when
     /// choosing [`crate::SolveResult::best_x`] (then the lowest objective wins). Default 1e-4.
     pub best_x_inf_pr_tol: f64,
+    /// With an exact Hessian: start each iteration's inertia correction from
+    /// the previous one ([`crate::InertiaCarry`]) instead of from zero.
+    /// Default false (IPOPT's own rule).
+    pub carry_inertia_correction: bool,
     /// Any other IPOPT options, applied last. Never `nlp_scaling_method equilibration-based`
     /// (aborts IPOPT 3.11.9; rejected with [`crate::IpoptError::ForbiddenOption`]).
     pub extra: Vec<(String, OptionValue)>,
@@ -133,6 +137,7 @@ impl Default for SolverOptions {
             warm_start: None,
             interrupt: None,
             best_x_inf_pr_tol: 1e-4,
+            carry_inertia_correction: false,
             extra: Vec::new(),
         }
     }

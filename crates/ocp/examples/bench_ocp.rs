@@ -29,14 +29,15 @@ struct Case {
 /// collocation points, in parallel) with each color's pass evaluating only
 /// the parts it reaches, against every part in every pass (same run,
 /// alternating, median of 7); and of one exact Hessian of the Lagrangian
-/// (median of 5) four ways in turn: the skeleton's blocks through the whole
+/// (median of 5) five ways in turn: the skeleton's blocks through the whole
 /// skeleton and the muscles' through the whole point function (baseline);
 /// each muscle on its own inputs; and also the skeleton by subtree; and
-/// also predgait's own hyper-dual numbers instead of num-dual's (the
-/// default).
+/// also predgait's own hyper-dual numbers instead of num-dual's; and also
+/// the diagonal blocks by symmetric hyper-duals, each muscle in one pass
+/// (the default).
 fn jacobian_table(root: &Path) {
     let mut table = String::from(
-        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio | exact Hessian entries (whole skeleton / by subtree) | Hessian, baseline (ms) | muscles from their own inputs (ms) | and skeleton by subtree (ms) | and own hyper-duals (ms) | own / num-dual's | ratio to baseline |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| problem | variables | colors | all parts per pass (ms) | reached parts only (ms) | ratio | exact Hessian entries (whole skeleton / by subtree) | Hessian, baseline (ms) | muscles from their own inputs (ms) | and skeleton by subtree (ms) | and own hyper-duals (ms) | own / num-dual's | and symmetric diagonal blocks (ms) | symmetric / general | ratio to baseline |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let cases = [
         ("BCN_CP1, full cycle, 100 intervals", "../shared/models/cp/BCN_CP1_PredSim.osim", 100, false),
@@ -72,18 +73,26 @@ fn jacobian_table(root: &Path) {
         // whole skeleton with the muscles' through the whole point function
         // (baseline), then with each muscle on its own inputs, then also the
         // skeleton's blocks by subtree, all three with num-dual's hyper-dual
-        // numbers, then with predgait's own (the default); the values agree.
+        // numbers, then with predgait's own, then with its symmetric ones on
+        // the diagonal blocks (the default); the values agree.
         let lambda = vec![1.0; nlp.n_constraints()];
-        let ways = [(false, false, true), (false, true, true), (true, true, true), (true, true, false)];
-        let mut ht = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
-        let mut values: Vec<std::collections::HashMap<(usize, usize), f64>> = vec![Default::default(); 4];
-        let mut entries = [0; 4];
-        for rep in 0..20 {
-            let w = rep % 4;
-            let (by_subtree, direct, num_dual) = ways[w];
+        let ways = [
+            (false, false, true, false),
+            (false, true, true, false),
+            (true, true, true, false),
+            (true, true, false, false),
+            (true, true, false, true),
+        ];
+        let mut ht = vec![Vec::new(); ways.len()];
+        let mut values: Vec<std::collections::HashMap<(usize, usize), f64>> = vec![Default::default(); ways.len()];
+        let mut entries = [0; 5];
+        for rep in 0..5 * ways.len() {
+            let w = rep % ways.len();
+            let (by_subtree, direct, num_dual, symmetric) = ways[w];
             nlp.enable_exact_hessian_with(by_subtree).unwrap();
             nlp.use_direct_muscle_hessian(direct);
             nlp.use_num_dual_hyper_duals(num_dual);
+            nlp.use_symmetric_diagonal_blocks(symmetric);
             let hs = nlp.hessian_structure().unwrap();
             let mut hv = vec![0.0; hs.len()];
             let t = std::time::Instant::now();
@@ -96,20 +105,21 @@ fn jacobian_table(root: &Path) {
             }
         }
         let scale = 1.0 + values[0].values().fold(0.0f64, |a, v| a.max(v.abs()));
-        for w in 1..4 {
+        for w in 1..ways.len() {
             let differ = values[0].iter().map(|(rc, a)| (a - values[w].get(rc).copied().unwrap_or(0.0)).abs()).fold(0.0, f64::max);
             assert!(differ / scale < 1e-9, "the Hessian paths differ by {differ:e} (largest entry {scale:e})");
         }
-        let [h0, h1, h2, h3] = [0, 1, 2, 3].map(|w| median(&mut ht[w]));
+        let [h0, h1, h2, h3, h4] = [0, 1, 2, 3, 4].map(|w| median(&mut ht[w]));
         table += &format!(
-            "| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} | {} / {} | {h0:.1} | {h1:.1} | {h2:.1} | {h3:.1} | {:.2} | {:.2} |\n",
+            "| {label} | {} | {} | {full:.1} | {masked:.1} | {:.2} | {} / {} | {h0:.1} | {h1:.1} | {h2:.1} | {h3:.1} | {:.2} | {h4:.1} | {:.2} | {:.2} |\n",
             nlp.n_variables(),
             nlp.sparsity.n_colors,
             full / masked,
             entries[0],
             entries[2],
             h2 / h3,
-            h0 / h3
+            h3 / h4,
+            h0 / h4
         );
         eprintln!("{}", table.lines().last().unwrap());
     }

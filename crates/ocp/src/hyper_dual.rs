@@ -170,14 +170,6 @@ impl<const K: usize> HyperDual<K> {
         r
     }
 
-    /// self + s · other.
-    #[inline]
-    fn add_scaled(&self, o: &Self, s: f64) -> Self {
-        let mut r = *self;
-        r.add_scaled_assign(o, s);
-        r
-    }
-
     /// self += s · other.
     #[inline]
     fn add_scaled_assign(&mut self, o: &Self, s: f64) {
@@ -235,556 +227,745 @@ impl<const K: usize> fmt::Display for HyperDual<K> {
     }
 }
 
-/* Comparisons on the value only, so that the code takes the branches the
- * f64 code takes. */
-impl<const K: usize> PartialEq for HyperDual<K> {
-    #[inline]
-    fn eq(&self, o: &Self) -> bool {
-        self.re == o.re
-    }
+/// A hyper-dual number for a block of the Hessian on the diagonal, where
+/// ε₁ and ε₂ are seeded on the same K inputs: then the ε₂ part equals the
+/// ε₁ part and the ε₁ε₂ part is symmetric, so only ε₁ and the upper
+/// triangle of ε₁ε₂ are kept (P = K(K+1)/2 entries, row by row) and
+/// computed, against HyperDual<K>'s 2K + K² (Fike & Alonso 2011's algebra
+/// with ε₁ = ε₂).
+#[derive(Clone, Copy)]
+pub struct SymHyperDual<const K: usize, const P: usize> {
+    /// Value.
+    pub re: f64,
+    eps: [f64; K],
+    /// ∂²/∂εᵢ∂εⱼ for i ≤ j, row i from i·K − i(i−1)/2.
+    eps12: [f64; P],
+    /// Which of ε, ε₁ε₂ may be nonzero (E1 | E12).
+    parts: u8,
 }
-impl<const K: usize> PartialEq<f64> for HyperDual<K> {
+
+impl<const K: usize, const P: usize> SymHyperDual<K, P> {
+    /// P is the size of K × K's upper triangle.
+    const TRIANGLE: () = assert!(P == K * (K + 1) / 2, "SymHyperDual<K, P> needs P = K(K+1)/2");
+
+    /// A constant: all derivative parts zero.
     #[inline]
-    fn eq(&self, o: &f64) -> bool {
-        self.re == *o
+    pub fn constant(re: f64) -> Self {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::TRIANGLE;
+        SymHyperDual { re, eps: [0.0; K], eps12: [0.0; P], parts: 0 }
     }
-}
-impl<const K: usize> PartialOrd for HyperDual<K> {
+
+    /// Seed ∂/∂εᵢ = 1 (the value is the i-th input of the block).
     #[inline]
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        self.re.partial_cmp(&o.re)
+    pub fn seed(&mut self, i: usize) {
+        self.eps[i] = 1.0;
+        self.parts |= E1;
     }
-}
-impl<const K: usize> PartialOrd<f64> for HyperDual<K> {
+
+    /// ∂²/∂εᵢ∂εⱼ (either order).
     #[inline]
-    fn partial_cmp(&self, o: &f64) -> Option<std::cmp::Ordering> {
-        self.re.partial_cmp(o)
+    pub fn eps12(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = (i.min(j), i.max(j));
+        self.eps12[i * K - i * (i + 1) / 2 + j]
+    }
+
+    /// ∂/∂εᵢ.
+    #[inline]
+    pub fn eps1(&self, i: usize) -> f64 {
+        self.eps[i]
+    }
+
+    /// f(self) from f(re), f′(re), f″(re): e = f′ e, e12 = f′ e12 + f″ e eᵀ.
+    #[inline]
+    fn chain(&self, f0: f64, f1: f64, f2: f64) -> Self {
+        let mut r = Self::constant(f0);
+        let p = self.parts;
+        if p & E1 != 0 {
+            for i in 0..K {
+                r.eps[i] = f1 * self.eps[i];
+            }
+        }
+        if p & (E1 | E12) != 0 {
+            let mut k = 0;
+            for i in 0..K {
+                let a = f2 * self.eps[i];
+                for j in i..K {
+                    r.eps12[k] = f1 * self.eps12[k] + a * self.eps[j];
+                    k += 1;
+                }
+            }
+        }
+        r.parts = p | if p & E1 != 0 { E12 } else { 0 };
+        r
+    }
+
+    /// g(self, y) from g and its first and second partial derivatives at
+    /// (self.re, y.re): (gx, gy) and (gxx, gxy, gyy).
+    #[inline]
+    fn chain2(&self, y: &Self, g: f64, d: (f64, f64), h: (f64, f64, f64)) -> Self {
+        let x = self;
+        let (gx, gy) = d;
+        let (gxx, gxy, gyy) = h;
+        let mut r = Self::constant(g);
+        let p = x.parts | y.parts;
+        if p & E1 != 0 {
+            for i in 0..K {
+                r.eps[i] = gx * x.eps[i] + gy * y.eps[i];
+            }
+        }
+        if p != 0 {
+            let mut k = 0;
+            for i in 0..K {
+                let (ax, ay) = (gxx * x.eps[i] + gxy * y.eps[i], gxy * x.eps[i] + gyy * y.eps[i]);
+                for j in i..K {
+                    r.eps12[k] = gx * x.eps12[k] + gy * y.eps12[k] + ax * x.eps[j] + ay * y.eps[j];
+                    k += 1;
+                }
+            }
+        }
+        r.parts = p | if p & E1 != 0 { E12 } else { 0 };
+        r
+    }
+
+    /// The product rule, self · other.
+    #[inline]
+    fn product(&self, o: &Self) -> Self {
+        let (a, b) = (self, o);
+        let mut r = Self::constant(a.re * b.re);
+        let p = a.parts | b.parts;
+        if p & E1 != 0 {
+            for i in 0..K {
+                r.eps[i] = a.re * b.eps[i] + b.re * a.eps[i];
+            }
+        }
+        let cross = a.parts & E1 != 0 && b.parts & E1 != 0;
+        if p & E12 != 0 || cross {
+            let mut k = 0;
+            for i in 0..K {
+                let (a1, b1) = (a.eps[i], b.eps[i]);
+                for j in i..K {
+                    r.eps12[k] = a.re * b.eps12[k] + b.re * a.eps12[k] + a1 * b.eps[j] + b1 * a.eps[j];
+                    k += 1;
+                }
+            }
+        }
+        r.parts = p | if cross { E12 } else { 0 };
+        r
+    }
+
+    /// self += s · other.
+    #[inline]
+    fn add_scaled_assign(&mut self, o: &Self, s: f64) {
+        self.re += s * o.re;
+        if o.parts & E1 != 0 {
+            for i in 0..K {
+                self.eps[i] += s * o.eps[i];
+            }
+        }
+        if o.parts & E12 != 0 {
+            for k in 0..P {
+                self.eps12[k] += s * o.eps12[k];
+            }
+        }
+        self.parts |= o.parts;
+    }
+
+    /// Every part times s.
+    #[inline]
+    fn scale_assign(&mut self, s: f64) {
+        self.re *= s;
+        if self.parts & E1 != 0 {
+            self.eps.iter_mut().for_each(|v| *v *= s);
+        }
+        if self.parts & E12 != 0 {
+            self.eps12.iter_mut().for_each(|v| *v *= s);
+        }
     }
 }
 
-impl<const K: usize> From<f64> for HyperDual<K> {
-    #[inline]
-    fn from(x: f64) -> Self {
-        Self::constant(x)
+impl<const K: usize, const P: usize> fmt::Debug for SymHyperDual<K, P> {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.debug_struct("SymHyperDual").field("re", &self.re).field("eps", &self.eps).field("eps12", &self.eps12).finish()
     }
 }
 
-/* Arithmetic with another hyper-dual number, by value and by reference. */
-macro_rules! binary_ops {
-    ($($tr:ident $f:ident $body:expr;)*) => {$(
-        impl<const K: usize> $tr<&HyperDual<K>> for &HyperDual<K> {
-            type Output = HyperDual<K>;
+impl<const K: usize, const P: usize> fmt::Display for SymHyperDual<K, P> {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "{} + {:?}ε + {:?}ε²", self.re, self.eps, self.eps12)
+    }
+}
+
+/* One operator with another hyper-dual number, by value and by reference
+ * (`[generics] Type`). */
+macro_rules! binop {
+    ([$($g:tt)*] $t:ty, $tr:ident, $f:ident, $body:expr) => {
+        impl<$($g)*> $tr<&$t> for &$t {
+            type Output = $t;
             #[inline]
-            fn $f(self, o: &HyperDual<K>) -> HyperDual<K> {
-                let op: fn(&HyperDual<K>, &HyperDual<K>) -> HyperDual<K> = $body;
+            fn $f(self, o: &$t) -> $t {
+                let op: fn(&$t, &$t) -> $t = $body;
                 op(self, o)
             }
         }
-        impl<const K: usize> $tr<&HyperDual<K>> for HyperDual<K> {
-            type Output = HyperDual<K>;
+        impl<$($g)*> $tr<&$t> for $t {
+            type Output = $t;
             #[inline]
-            fn $f(self, o: &HyperDual<K>) -> HyperDual<K> {
+            fn $f(self, o: &$t) -> $t {
                 (&self).$f(o)
             }
         }
-        impl<const K: usize> $tr<HyperDual<K>> for &HyperDual<K> {
-            type Output = HyperDual<K>;
+        impl<$($g)*> $tr<$t> for &$t {
+            type Output = $t;
             #[inline]
-            fn $f(self, o: HyperDual<K>) -> HyperDual<K> {
+            fn $f(self, o: $t) -> $t {
                 self.$f(&o)
             }
         }
-        impl<const K: usize> $tr for HyperDual<K> {
-            type Output = HyperDual<K>;
+        impl<$($g)*> $tr for $t {
+            type Output = $t;
             #[inline]
-            fn $f(self, o: HyperDual<K>) -> HyperDual<K> {
+            fn $f(self, o: $t) -> $t {
                 (&self).$f(&o)
             }
         }
-    )*};
+    };
 }
 
-binary_ops! {
-    Add add |a, b| a.add_scaled(b, 1.0);
-    Sub sub |a, b| a.add_scaled(b, -1.0);
-    Mul mul |a, b| a.product(b);
-    Div div |a, b| a.product(&b.recip());
-    // x mod y = x − y·trunc(x/y); trunc is piecewise constant.
-    Rem rem |a, b| a.add_scaled(b, -(a.re / b.re).trunc());
-}
-
-macro_rules! assign_ops {
-    ($($tr:ident $f:ident $op:ident;)*) => {$(
-        impl<const K: usize> $tr for HyperDual<K> {
+macro_rules! assignop {
+    ([$($g:tt)*] $t:ty, $tr:ident, $f:ident, $op:ident) => {
+        impl<$($g)*> $tr for $t {
             #[inline]
-            fn $f(&mut self, o: HyperDual<K>) {
+            fn $f(&mut self, o: $t) {
                 *self = (&*self).$op(&o);
             }
         }
-        impl<const K: usize> $tr<&HyperDual<K>> for HyperDual<K> {
+        impl<$($g)*> $tr<&$t> for $t {
             #[inline]
-            fn $f(&mut self, o: &HyperDual<K>) {
+            fn $f(&mut self, o: &$t) {
                 *self = (&*self).$op(o);
             }
         }
-    )*};
+    };
 }
 
-assign_ops! {
-    MulAssign mul_assign mul;
-    DivAssign div_assign div;
-    RemAssign rem_assign rem;
-}
-
-impl<const K: usize> AddAssign for HyperDual<K> {
-    #[inline]
-    fn add_assign(&mut self, o: HyperDual<K>) {
-        self.add_scaled_assign(&o, 1.0);
-    }
-}
-impl<const K: usize> AddAssign<&HyperDual<K>> for HyperDual<K> {
-    #[inline]
-    fn add_assign(&mut self, o: &HyperDual<K>) {
-        self.add_scaled_assign(o, 1.0);
-    }
-}
-impl<const K: usize> SubAssign for HyperDual<K> {
-    #[inline]
-    fn sub_assign(&mut self, o: HyperDual<K>) {
-        self.add_scaled_assign(&o, -1.0);
-    }
-}
-impl<const K: usize> SubAssign<&HyperDual<K>> for HyperDual<K> {
-    #[inline]
-    fn sub_assign(&mut self, o: &HyperDual<K>) {
-        self.add_scaled_assign(o, -1.0);
-    }
-}
-
-/* Arithmetic with an f64. */
-impl<const K: usize> Add<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline]
-    fn add(mut self, o: f64) -> Self {
-        self.re += o;
-        self
-    }
-}
-impl<const K: usize> Sub<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline]
-    fn sub(mut self, o: f64) -> Self {
-        self.re -= o;
-        self
-    }
-}
-impl<const K: usize> Mul<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline]
-    fn mul(mut self, o: f64) -> Self {
-        self.scale_assign(o);
-        self
-    }
-}
-impl<const K: usize> Div<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline]
-    fn div(mut self, o: f64) -> Self {
-        self.scale_assign(1.0 / o);
-        self
-    }
-}
-impl<const K: usize> Rem<f64> for HyperDual<K> {
-    type Output = Self;
-    #[inline]
-    fn rem(mut self, o: f64) -> Self {
-        self.re %= o;
-        self
-    }
-}
-impl<const K: usize> AddAssign<f64> for HyperDual<K> {
-    #[inline]
-    fn add_assign(&mut self, o: f64) {
-        self.re += o;
-    }
-}
-impl<const K: usize> SubAssign<f64> for HyperDual<K> {
-    #[inline]
-    fn sub_assign(&mut self, o: f64) {
-        self.re -= o;
-    }
-}
-impl<const K: usize> MulAssign<f64> for HyperDual<K> {
-    #[inline]
-    fn mul_assign(&mut self, o: f64) {
-        self.scale_assign(o);
-    }
-}
-impl<const K: usize> DivAssign<f64> for HyperDual<K> {
-    #[inline]
-    fn div_assign(&mut self, o: f64) {
-        self.scale_assign(1.0 / o);
-    }
-}
-impl<const K: usize> RemAssign<f64> for HyperDual<K> {
-    #[inline]
-    fn rem_assign(&mut self, o: f64) {
-        self.re %= o;
-    }
-}
-
-impl<const K: usize> Neg for HyperDual<K> {
-    type Output = Self;
-    #[inline]
-    fn neg(mut self) -> Self {
-        self.scale_assign(-1.0);
-        self
-    }
-}
-impl<const K: usize> Neg for &HyperDual<K> {
-    type Output = HyperDual<K>;
-    #[inline]
-    fn neg(self) -> HyperDual<K> {
-        -*self
-    }
-}
-
-impl<const K: usize> Zero for HyperDual<K> {
-    #[inline]
-    fn zero() -> Self {
-        Self::constant(0.0)
-    }
-    #[inline]
-    fn is_zero(&self) -> bool {
-        self.re == 0.0
-    }
-}
-impl<const K: usize> One for HyperDual<K> {
-    #[inline]
-    fn one() -> Self {
-        Self::constant(1.0)
-    }
-}
-
-impl<const K: usize> Num for HyperDual<K> {
-    type FromStrRadixErr = <f64 as Num>::FromStrRadixErr;
-    /// A constant parsed from its value.
-    fn from_str_radix(s: &str, radix: u32) -> Result<Self, Self::FromStrRadixErr> {
-        f64::from_str_radix(s, radix).map(Self::constant)
-    }
-}
-
-impl<const K: usize> Signed for HyperDual<K> {
-    #[inline]
-    fn abs(&self) -> Self {
-        if self.re.is_sign_negative() {
-            -*self
-        } else {
-            *self
-        }
-    }
-    #[inline]
-    fn abs_sub(&self, o: &Self) -> Self {
-        if self.re > o.re {
-            self - o
-        } else {
-            Self::zero()
-        }
-    }
-    #[inline]
-    fn signum(&self) -> Self {
-        Self::constant(if self.re > 0.0 {
-            1.0
-        } else if self.re == 0.0 {
-            0.0
-        } else {
-            -1.0
-        })
-    }
-    #[inline]
-    fn is_positive(&self) -> bool {
-        self.re > 0.0
-    }
-    #[inline]
-    fn is_negative(&self) -> bool {
-        self.re < 0.0
-    }
-}
-
-impl<const K: usize> Inv for HyperDual<K> {
-    type Output = Self;
-    #[inline]
-    fn inv(self) -> Self {
-        self.recip()
-    }
-}
-
-impl<const K: usize> Sum for HyperDual<K> {
-    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
-        iter.fold(Self::zero(), |acc, x| acc + x)
-    }
-}
-impl<'a, const K: usize> Sum<&'a HyperDual<K>> for HyperDual<K> {
-    fn sum<I: Iterator<Item = &'a HyperDual<K>>>(iter: I) -> Self {
-        iter.fold(Self::zero(), |acc, x| acc + x)
-    }
-}
-impl<const K: usize> Product for HyperDual<K> {
-    fn product<I: Iterator<Item = Self>>(iter: I) -> Self {
-        iter.fold(Self::one(), |acc, x| acc * x)
-    }
-}
-impl<'a, const K: usize> Product<&'a HyperDual<K>> for HyperDual<K> {
-    fn product<I: Iterator<Item = &'a HyperDual<K>>>(iter: I) -> Self {
-        iter.fold(Self::one(), |acc, x| acc * x)
-    }
-}
-
-impl<const K: usize> FromPrimitive for HyperDual<K> {
-    fn from_i64(n: i64) -> Option<Self> {
-        f64::from_i64(n).map(Self::constant)
-    }
-    fn from_u64(n: u64) -> Option<Self> {
-        f64::from_u64(n).map(Self::constant)
-    }
-    fn from_f64(n: f64) -> Option<Self> {
-        Some(Self::constant(n))
-    }
-}
-
-impl<const K: usize> DualStruct for HyperDual<K> {
-    type Real = f64;
-    type Inner = f64;
-    #[inline]
-    fn re(&self) -> f64 {
-        self.re
-    }
-    #[inline]
-    fn from_inner(inner: &f64) -> Self {
-        Self::constant(*inner)
-    }
-}
-
-impl<const K: usize> Mappable<Self> for HyperDual<K> {
-    type Output<O> = O;
-    #[inline]
-    fn map_dual<G: Fn(Self) -> O, O>(self, g: G) -> O {
-        g(self)
-    }
-}
-
-impl<const K: usize> DualNum for HyperDual<K> {
-    type Primitive = f64;
-    const NDERIV: usize = 2;
-    type InnerDual = f64;
-
-    #[inline]
-    fn from_re(re: f64) -> Self {
-        Self::constant(re)
-    }
-    #[inline]
-    fn scale(mut self, factor: &f64) -> Self {
-        self.scale_assign(*factor);
-        self
-    }
-    #[inline]
-    fn recip(&self) -> Self {
-        let f0 = 1.0 / self.re;
-        self.chain(f0, -f0 * f0, 2.0 * f0 * f0 * f0)
-    }
-    #[inline]
-    fn powi(&self, n: i32) -> Self {
-        match n {
-            0 => Self::one(),
-            1 => *self,
-            2 => self.product(self),
-            _ => {
-                let x = self.re;
-                let p = x.powi(n - 2);
-                let nf = n as f64;
-                self.chain(p * x * x, nf * p * x, nf * (nf - 1.0) * p)
+/* Everything but the representation, written once for both hyper-dual
+ * types in terms of their `constant`, `chain`, `chain2`, `product`,
+ * `add_scaled_assign` and `scale_assign` (`[generics] Type`): operators,
+ * num-traits, and num-dual's `DualNum` (the elementary functions by their
+ * first and second derivatives). */
+macro_rules! hyper_dual_impls {
+    ([$($g:tt)*] $t:ty) => {
+        impl<$($g)*> $t {
+            /// self + s · other.
+            #[inline]
+            fn add_scaled(&self, o: &Self, s: f64) -> Self {
+                let mut r = *self;
+                r.add_scaled_assign(o, s);
+                r
             }
         }
-    }
-    #[inline]
-    fn powf(&self, n: f64) -> Self {
-        if n == 0.0 {
-            return Self::one();
+
+        /* Comparisons on the value only, so that the code takes the branches the
+         * f64 code takes. */
+        impl<$($g)*> PartialEq for $t {
+            #[inline]
+            fn eq(&self, o: &Self) -> bool {
+                self.re == o.re
+            }
         }
-        if n == 1.0 {
-            return *self;
+        impl<$($g)*> PartialEq<f64> for $t {
+            #[inline]
+            fn eq(&self, o: &f64) -> bool {
+                self.re == *o
+            }
         }
-        let x = self.re;
-        self.chain(x.powf(n), n * x.powf(n - 1.0), n * (n - 1.0) * x.powf(n - 2.0))
-    }
-    #[inline]
-    fn sqrt(&self) -> Self {
-        let f0 = self.re.sqrt();
-        let f1 = 0.5 / f0;
-        self.chain(f0, f1, -0.5 * f1 / self.re)
-    }
-    #[inline]
-    fn cbrt(&self) -> Self {
-        let f0 = self.re.cbrt();
-        let f1 = f0 / (3.0 * self.re);
-        self.chain(f0, f1, -2.0 * f1 / (3.0 * self.re))
-    }
-    #[inline]
-    fn exp(&self) -> Self {
-        let f = self.re.exp();
-        self.chain(f, f, f)
-    }
-    #[inline]
-    fn exp2(&self) -> Self {
-        let f = self.re.exp2();
-        let l = std::f64::consts::LN_2;
-        self.chain(f, l * f, l * l * f)
-    }
-    #[inline]
-    fn exp_m1(&self) -> Self {
-        let f = self.re.exp();
-        self.chain(self.re.exp_m1(), f, f)
-    }
-    #[inline]
-    fn ln(&self) -> Self {
-        let f1 = 1.0 / self.re;
-        self.chain(self.re.ln(), f1, -f1 * f1)
-    }
-    #[inline]
-    fn log(&self, base: f64) -> Self {
-        let f1 = 1.0 / (self.re * base.ln());
-        self.chain(self.re.log(base), f1, -f1 / self.re)
-    }
-    #[inline]
-    fn log2(&self) -> Self {
-        let f1 = 1.0 / (self.re * std::f64::consts::LN_2);
-        self.chain(self.re.log2(), f1, -f1 / self.re)
-    }
-    #[inline]
-    fn log10(&self) -> Self {
-        let f1 = 1.0 / (self.re * std::f64::consts::LN_10);
-        self.chain(self.re.log10(), f1, -f1 / self.re)
-    }
-    #[inline]
-    fn ln_1p(&self) -> Self {
-        let f1 = 1.0 / (1.0 + self.re);
-        self.chain(self.re.ln_1p(), f1, -f1 * f1)
-    }
-    #[inline]
-    fn sin(&self) -> Self {
-        let (s, c) = self.re.sin_cos();
-        self.chain(s, c, -s)
-    }
-    #[inline]
-    fn cos(&self) -> Self {
-        let (s, c) = self.re.sin_cos();
-        self.chain(c, -s, -c)
-    }
-    #[inline]
-    fn tan(&self) -> Self {
-        let t = self.re.tan();
-        let f1 = 1.0 + t * t;
-        self.chain(t, f1, 2.0 * t * f1)
-    }
-    #[inline]
-    fn sin_cos(&self) -> (Self, Self) {
-        let (s, c) = self.re.sin_cos();
-        (self.chain(s, c, -s), self.chain(c, -s, -c))
-    }
-    #[inline]
-    fn asin(&self) -> Self {
-        let x = self.re;
-        let f1 = 1.0 / (1.0 - x * x).sqrt();
-        self.chain(x.asin(), f1, x * f1 * f1 * f1)
-    }
-    #[inline]
-    fn acos(&self) -> Self {
-        let x = self.re;
-        let f1 = 1.0 / (1.0 - x * x).sqrt();
-        self.chain(x.acos(), -f1, -x * f1 * f1 * f1)
-    }
-    #[inline]
-    fn atan(&self) -> Self {
-        let x = self.re;
-        let f1 = 1.0 / (1.0 + x * x);
-        self.chain(x.atan(), f1, -2.0 * x * f1 * f1)
-    }
-    /// atan2(self, x): ∂/∂y = x/r², ∂/∂x = −y/r², ∂²/∂y² = −2xy/r⁴,
-    /// ∂²/∂y∂x = (y² − x²)/r⁴, ∂²/∂x² = 2xy/r⁴ (r² = x² + y²).
-    #[inline]
-    fn atan2(&self, other: Self) -> Self {
-        let (y, x) = (self.re, other.re);
-        let r2 = x * x + y * y;
-        let r4 = r2 * r2;
-        self.chain2(&other, y.atan2(x), (x / r2, -y / r2), (-2.0 * x * y / r4, (y * y - x * x) / r4, 2.0 * x * y / r4))
-    }
-    #[inline]
-    fn sinh(&self) -> Self {
-        let (s, c) = (self.re.sinh(), self.re.cosh());
-        self.chain(s, c, s)
-    }
-    #[inline]
-    fn cosh(&self) -> Self {
-        let (s, c) = (self.re.sinh(), self.re.cosh());
-        self.chain(c, s, c)
-    }
-    #[inline]
-    fn tanh(&self) -> Self {
-        let t = self.re.tanh();
-        let f1 = 1.0 - t * t;
-        self.chain(t, f1, -2.0 * t * f1)
-    }
-    #[inline]
-    fn asinh(&self) -> Self {
-        let x = self.re;
-        let f1 = 1.0 / (x * x + 1.0).sqrt();
-        self.chain(x.asinh(), f1, -x * f1 * f1 * f1)
-    }
-    #[inline]
-    fn acosh(&self) -> Self {
-        let x = self.re;
-        let f1 = 1.0 / (x * x - 1.0).sqrt();
-        self.chain(x.acosh(), f1, -x * f1 * f1 * f1)
-    }
-    #[inline]
-    fn atanh(&self) -> Self {
-        let x = self.re;
-        let f1 = 1.0 / (1.0 - x * x);
-        self.chain(x.atanh(), f1, 2.0 * x * f1 * f1)
-    }
-    /// sin x / x (its Taylor series 1 − x²/6 near 0).
-    fn sph_j0(&self) -> Self {
-        if self.re.abs() < f64::EPSILON {
-            Self::one() - self * self / 6.0
-        } else {
-            self.sin() / self
+        impl<$($g)*> PartialOrd for $t {
+            #[inline]
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                self.re.partial_cmp(&o.re)
+            }
         }
-    }
-    /// (sin x − x cos x) / x² (x/3 near 0).
-    fn sph_j1(&self) -> Self {
-        if self.re.abs() < f64::EPSILON {
-            *self / 3.0
-        } else {
-            let (s, c) = self.sin_cos();
-            (s - self * c) / (self * self)
+        impl<$($g)*> PartialOrd<f64> for $t {
+            #[inline]
+            fn partial_cmp(&self, o: &f64) -> Option<std::cmp::Ordering> {
+                self.re.partial_cmp(o)
+            }
         }
-    }
-    /// ((3 − x²) sin x − 3x cos x) / x³ (x²/15 near 0).
-    fn sph_j2(&self) -> Self {
-        if self.re.abs() < f64::EPSILON {
-            self * self / 15.0
-        } else {
-            let (s, c) = self.sin_cos();
-            let x2 = self * self;
-            ((-x2 + 3.0) * s - self * c * 3.0) / (x2 * self)
+
+        impl<$($g)*> From<f64> for $t {
+            #[inline]
+            fn from(x: f64) -> Self {
+                Self::constant(x)
+            }
         }
-    }
+
+        /* Arithmetic with another hyper-dual number, by value and by reference. */
+                binop!([$($g)*] $t, Add, add, |a, b| a.add_scaled(b, 1.0));
+                binop!([$($g)*] $t, Sub, sub, |a, b| a.add_scaled(b, -1.0));
+                binop!([$($g)*] $t, Mul, mul, |a, b| a.product(b));
+                binop!([$($g)*] $t, Div, div, |a, b| a.product(&b.recip()));
+                // x mod y = x − y·trunc(x/y); trunc is piecewise constant.
+                binop!([$($g)*] $t, Rem, rem, |a, b| a.add_scaled(b, -(a.re / b.re).trunc()));
+                assignop!([$($g)*] $t, MulAssign, mul_assign, mul);
+                assignop!([$($g)*] $t, DivAssign, div_assign, div);
+                assignop!([$($g)*] $t, RemAssign, rem_assign, rem);
+
+        impl<$($g)*> AddAssign for $t {
+            #[inline]
+            fn add_assign(&mut self, o: $t) {
+                self.add_scaled_assign(&o, 1.0);
+            }
+        }
+        impl<$($g)*> AddAssign<&$t> for $t {
+            #[inline]
+            fn add_assign(&mut self, o: &$t) {
+                self.add_scaled_assign(o, 1.0);
+            }
+        }
+        impl<$($g)*> SubAssign for $t {
+            #[inline]
+            fn sub_assign(&mut self, o: $t) {
+                self.add_scaled_assign(&o, -1.0);
+            }
+        }
+        impl<$($g)*> SubAssign<&$t> for $t {
+            #[inline]
+            fn sub_assign(&mut self, o: &$t) {
+                self.add_scaled_assign(o, -1.0);
+            }
+        }
+
+        /* Arithmetic with an f64. */
+        impl<$($g)*> Add<f64> for $t {
+            type Output = Self;
+            #[inline]
+            fn add(mut self, o: f64) -> Self {
+                self.re += o;
+                self
+            }
+        }
+        impl<$($g)*> Sub<f64> for $t {
+            type Output = Self;
+            #[inline]
+            fn sub(mut self, o: f64) -> Self {
+                self.re -= o;
+                self
+            }
+        }
+        impl<$($g)*> Mul<f64> for $t {
+            type Output = Self;
+            #[inline]
+            fn mul(mut self, o: f64) -> Self {
+                self.scale_assign(o);
+                self
+            }
+        }
+        impl<$($g)*> Div<f64> for $t {
+            type Output = Self;
+            #[inline]
+            fn div(mut self, o: f64) -> Self {
+                self.scale_assign(1.0 / o);
+                self
+            }
+        }
+        impl<$($g)*> Rem<f64> for $t {
+            type Output = Self;
+            #[inline]
+            fn rem(mut self, o: f64) -> Self {
+                self.re %= o;
+                self
+            }
+        }
+        impl<$($g)*> AddAssign<f64> for $t {
+            #[inline]
+            fn add_assign(&mut self, o: f64) {
+                self.re += o;
+            }
+        }
+        impl<$($g)*> SubAssign<f64> for $t {
+            #[inline]
+            fn sub_assign(&mut self, o: f64) {
+                self.re -= o;
+            }
+        }
+        impl<$($g)*> MulAssign<f64> for $t {
+            #[inline]
+            fn mul_assign(&mut self, o: f64) {
+                self.scale_assign(o);
+            }
+        }
+        impl<$($g)*> DivAssign<f64> for $t {
+            #[inline]
+            fn div_assign(&mut self, o: f64) {
+                self.scale_assign(1.0 / o);
+            }
+        }
+        impl<$($g)*> RemAssign<f64> for $t {
+            #[inline]
+            fn rem_assign(&mut self, o: f64) {
+                self.re %= o;
+            }
+        }
+
+        impl<$($g)*> Neg for $t {
+            type Output = Self;
+            #[inline]
+            fn neg(mut self) -> Self {
+                self.scale_assign(-1.0);
+                self
+            }
+        }
+        impl<$($g)*> Neg for &$t {
+            type Output = $t;
+            #[inline]
+            fn neg(self) -> $t {
+                -*self
+            }
+        }
+
+        impl<$($g)*> Zero for $t {
+            #[inline]
+            fn zero() -> Self {
+                Self::constant(0.0)
+            }
+            #[inline]
+            fn is_zero(&self) -> bool {
+                self.re == 0.0
+            }
+        }
+        impl<$($g)*> One for $t {
+            #[inline]
+            fn one() -> Self {
+                Self::constant(1.0)
+            }
+        }
+
+        impl<$($g)*> Num for $t {
+            type FromStrRadixErr = <f64 as Num>::FromStrRadixErr;
+            /// A constant parsed from its value.
+            fn from_str_radix(s: &str, radix: u32) -> Result<Self, Self::FromStrRadixErr> {
+                f64::from_str_radix(s, radix).map(Self::constant)
+            }
+        }
+
+        impl<$($g)*> Signed for $t {
+            #[inline]
+            fn abs(&self) -> Self {
+                if self.re.is_sign_negative() {
+                    -*self
+                } else {
+                    *self
+                }
+            }
+            #[inline]
+            fn abs_sub(&self, o: &Self) -> Self {
+                if self.re > o.re {
+                    self - o
+                } else {
+                    Self::zero()
+                }
+            }
+            #[inline]
+            fn signum(&self) -> Self {
+                Self::constant(if self.re > 0.0 {
+                    1.0
+                } else if self.re == 0.0 {
+                    0.0
+                } else {
+                    -1.0
+                })
+            }
+            #[inline]
+            fn is_positive(&self) -> bool {
+                self.re > 0.0
+            }
+            #[inline]
+            fn is_negative(&self) -> bool {
+                self.re < 0.0
+            }
+        }
+
+        impl<$($g)*> Inv for $t {
+            type Output = Self;
+            #[inline]
+            fn inv(self) -> Self {
+                self.recip()
+            }
+        }
+
+        impl<$($g)*> Sum for $t {
+            fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+                iter.fold(Self::zero(), |acc, x| acc + x)
+            }
+        }
+        impl<'a, $($g)*> Sum<&'a $t> for $t {
+            fn sum<I: Iterator<Item = &'a $t>>(iter: I) -> Self {
+                iter.fold(Self::zero(), |acc, x| acc + x)
+            }
+        }
+        impl<$($g)*> Product for $t {
+            fn product<I: Iterator<Item = Self>>(iter: I) -> Self {
+                iter.fold(Self::one(), |acc, x| acc * x)
+            }
+        }
+        impl<'a, $($g)*> Product<&'a $t> for $t {
+            fn product<I: Iterator<Item = &'a $t>>(iter: I) -> Self {
+                iter.fold(Self::one(), |acc, x| acc * x)
+            }
+        }
+
+        impl<$($g)*> FromPrimitive for $t {
+            fn from_i64(n: i64) -> Option<Self> {
+                f64::from_i64(n).map(Self::constant)
+            }
+            fn from_u64(n: u64) -> Option<Self> {
+                f64::from_u64(n).map(Self::constant)
+            }
+            fn from_f64(n: f64) -> Option<Self> {
+                Some(Self::constant(n))
+            }
+        }
+
+        impl<$($g)*> DualStruct for $t {
+            type Real = f64;
+            type Inner = f64;
+            #[inline]
+            fn re(&self) -> f64 {
+                self.re
+            }
+            #[inline]
+            fn from_inner(inner: &f64) -> Self {
+                Self::constant(*inner)
+            }
+        }
+
+        impl<$($g)*> Mappable<Self> for $t {
+            type Output<O> = O;
+            #[inline]
+            fn map_dual<G: Fn(Self) -> O, O>(self, g: G) -> O {
+                g(self)
+            }
+        }
+
+        impl<$($g)*> DualNum for $t {
+            type Primitive = f64;
+            const NDERIV: usize = 2;
+            type InnerDual = f64;
+
+            #[inline]
+            fn from_re(re: f64) -> Self {
+                Self::constant(re)
+            }
+            #[inline]
+            fn scale(mut self, factor: &f64) -> Self {
+                self.scale_assign(*factor);
+                self
+            }
+            #[inline]
+            fn recip(&self) -> Self {
+                let f0 = 1.0 / self.re;
+                self.chain(f0, -f0 * f0, 2.0 * f0 * f0 * f0)
+            }
+            #[inline]
+            fn powi(&self, n: i32) -> Self {
+                match n {
+                    0 => Self::one(),
+                    1 => *self,
+                    2 => self.product(self),
+                    _ => {
+                        let x = self.re;
+                        let p = x.powi(n - 2);
+                        let nf = n as f64;
+                        self.chain(p * x * x, nf * p * x, nf * (nf - 1.0) * p)
+                    }
+                }
+            }
+            #[inline]
+            fn powf(&self, n: f64) -> Self {
+                if n == 0.0 {
+                    return Self::one();
+                }
+                if n == 1.0 {
+                    return *self;
+                }
+                let x = self.re;
+                self.chain(x.powf(n), n * x.powf(n - 1.0), n * (n - 1.0) * x.powf(n - 2.0))
+            }
+            #[inline]
+            fn sqrt(&self) -> Self {
+                let f0 = self.re.sqrt();
+                let f1 = 0.5 / f0;
+                self.chain(f0, f1, -0.5 * f1 / self.re)
+            }
+            #[inline]
+            fn cbrt(&self) -> Self {
+                let f0 = self.re.cbrt();
+                let f1 = f0 / (3.0 * self.re);
+                self.chain(f0, f1, -2.0 * f1 / (3.0 * self.re))
+            }
+            #[inline]
+            fn exp(&self) -> Self {
+                let f = self.re.exp();
+                self.chain(f, f, f)
+            }
+            #[inline]
+            fn exp2(&self) -> Self {
+                let f = self.re.exp2();
+                let l = std::f64::consts::LN_2;
+                self.chain(f, l * f, l * l * f)
+            }
+            #[inline]
+            fn exp_m1(&self) -> Self {
+                let f = self.re.exp();
+                self.chain(self.re.exp_m1(), f, f)
+            }
+            #[inline]
+            fn ln(&self) -> Self {
+                let f1 = 1.0 / self.re;
+                self.chain(self.re.ln(), f1, -f1 * f1)
+            }
+            #[inline]
+            fn log(&self, base: f64) -> Self {
+                let f1 = 1.0 / (self.re * base.ln());
+                self.chain(self.re.log(base), f1, -f1 / self.re)
+            }
+            #[inline]
+            fn log2(&self) -> Self {
+                let f1 = 1.0 / (self.re * std::f64::consts::LN_2);
+                self.chain(self.re.log2(), f1, -f1 / self.re)
+            }
+            #[inline]
+            fn log10(&self) -> Self {
+                let f1 = 1.0 / (self.re * std::f64::consts::LN_10);
+                self.chain(self.re.log10(), f1, -f1 / self.re)
+            }
+            #[inline]
+            fn ln_1p(&self) -> Self {
+                let f1 = 1.0 / (1.0 + self.re);
+                self.chain(self.re.ln_1p(), f1, -f1 * f1)
+            }
+            #[inline]
+            fn sin(&self) -> Self {
+                let (s, c) = self.re.sin_cos();
+                self.chain(s, c, -s)
+            }
+            #[inline]
+            fn cos(&self) -> Self {
+                let (s, c) = self.re.sin_cos();
+                self.chain(c, -s, -c)
+            }
+            #[inline]
+            fn tan(&self) -> Self {
+                let t = self.re.tan();
+                let f1 = 1.0 + t * t;
+                self.chain(t, f1, 2.0 * t * f1)
+            }
+            #[inline]
+            fn sin_cos(&self) -> (Self, Self) {
+                let (s, c) = self.re.sin_cos();
+                (self.chain(s, c, -s), self.chain(c, -s, -c))
+            }
+            #[inline]
+            fn asin(&self) -> Self {
+                let x = self.re;
+                let f1 = 1.0 / (1.0 - x * x).sqrt();
+                self.chain(x.asin(), f1, x * f1 * f1 * f1)
+            }
+            #[inline]
+            fn acos(&self) -> Self {
+                let x = self.re;
+                let f1 = 1.0 / (1.0 - x * x).sqrt();
+                self.chain(x.acos(), -f1, -x * f1 * f1 * f1)
+            }
+            #[inline]
+            fn atan(&self) -> Self {
+                let x = self.re;
+                let f1 = 1.0 / (1.0 + x * x);
+                self.chain(x.atan(), f1, -2.0 * x * f1 * f1)
+            }
+            /// atan2(self, x): ∂/∂y = x/r², ∂/∂x = −y/r², ∂²/∂y² = −2xy/r⁴,
+            /// ∂²/∂y∂x = (y² − x²)/r⁴, ∂²/∂x² = 2xy/r⁴ (r² = x² + y²).
+            #[inline]
+            fn atan2(&self, other: Self) -> Self {
+                let (y, x) = (self.re, other.re);
+                let r2 = x * x + y * y;
+                let r4 = r2 * r2;
+                self.chain2(&other, y.atan2(x), (x / r2, -y / r2), (-2.0 * x * y / r4, (y * y - x * x) / r4, 2.0 * x * y / r4))
+            }
+            #[inline]
+            fn sinh(&self) -> Self {
+                let (s, c) = (self.re.sinh(), self.re.cosh());
+                self.chain(s, c, s)
+            }
+            #[inline]
+            fn cosh(&self) -> Self {
+                let (s, c) = (self.re.sinh(), self.re.cosh());
+                self.chain(c, s, c)
+            }
+            #[inline]
+            fn tanh(&self) -> Self {
+                let t = self.re.tanh();
+                let f1 = 1.0 - t * t;
+                self.chain(t, f1, -2.0 * t * f1)
+            }
+            #[inline]
+            fn asinh(&self) -> Self {
+                let x = self.re;
+                let f1 = 1.0 / (x * x + 1.0).sqrt();
+                self.chain(x.asinh(), f1, -x * f1 * f1 * f1)
+            }
+            #[inline]
+            fn acosh(&self) -> Self {
+                let x = self.re;
+                let f1 = 1.0 / (x * x - 1.0).sqrt();
+                self.chain(x.acosh(), f1, -x * f1 * f1 * f1)
+            }
+            #[inline]
+            fn atanh(&self) -> Self {
+                let x = self.re;
+                let f1 = 1.0 / (1.0 - x * x);
+                self.chain(x.atanh(), f1, 2.0 * x * f1 * f1)
+            }
+            /// sin x / x (its Taylor series 1 − x²/6 near 0).
+            fn sph_j0(&self) -> Self {
+                if self.re.abs() < f64::EPSILON {
+                    Self::one() - self * self / 6.0
+                } else {
+                    self.sin() / self
+                }
+            }
+            /// (sin x − x cos x) / x² (x/3 near 0).
+            fn sph_j1(&self) -> Self {
+                if self.re.abs() < f64::EPSILON {
+                    *self / 3.0
+                } else {
+                    let (s, c) = self.sin_cos();
+                    (s - self * c) / (self * self)
+                }
+            }
+            /// ((3 − x²) sin x − 3x cos x) / x³ (x²/15 near 0).
+            fn sph_j2(&self) -> Self {
+                if self.re.abs() < f64::EPSILON {
+                    self * self / 15.0
+                } else {
+                    let (s, c) = self.sin_cos();
+                    let x2 = self * self;
+                    ((-x2 + 3.0) * s - self * c * 3.0) / (x2 * self)
+                }
+            }
+        }
+    };
 }
 
+hyper_dual_impls!([const K: usize] HyperDual<K>);
+hyper_dual_impls!([const K: usize, const P: usize] SymHyperDual<K, P>);
+
 /// A hyper-dual number type the Hessian's passes can run on: ε₁ and ε₂
-/// seeded per input, the ε₁ε₂ block read back. [`HyperDual`], and
-/// num-dual's `HyperDualSVec64` as the benchmark's baseline.
-pub trait HessianDual<const K: usize>: predgait_model::math::Scalar {
+/// seeded per input, the ε₁ε₂ block read back. [`HyperDual`],
+/// [`SymHyperDual`] on diagonal blocks, and num-dual's `HyperDualSVec64`
+/// as the benchmark's baseline.
+pub trait HessianDual: predgait_model::math::Scalar {
     /// Seed ∂/∂ε₁ᵢ = 1.
     fn seed1(&mut self, i: usize);
     /// Seed ∂/∂ε₂ⱼ = 1.
@@ -793,7 +974,7 @@ pub trait HessianDual<const K: usize>: predgait_model::math::Scalar {
     fn eps12(&self, i: usize, j: usize) -> f64;
 }
 
-impl<const K: usize> HessianDual<K> for HyperDual<K> {
+impl<const K: usize> HessianDual for HyperDual<K> {
     #[inline]
     fn seed1(&mut self, i: usize) {
         HyperDual::seed1(self, i)
@@ -808,7 +989,23 @@ impl<const K: usize> HessianDual<K> for HyperDual<K> {
     }
 }
 
-impl<const K: usize> HessianDual<K> for num_dual::HyperDualSVec64<K, K> {
+/// On a diagonal block only: ε₂ is seeded on the inputs ε₁ was.
+impl<const K: usize, const P: usize> HessianDual for SymHyperDual<K, P> {
+    #[inline]
+    fn seed1(&mut self, i: usize) {
+        self.seed(i)
+    }
+    #[inline]
+    fn seed2(&mut self, j: usize) {
+        debug_assert!(self.eps[j] == 1.0, "SymHyperDual: ε₂ seeded where ε₁ was not");
+    }
+    #[inline]
+    fn eps12(&self, i: usize, j: usize) -> f64 {
+        SymHyperDual::eps12(self, i, j)
+    }
+}
+
+impl<const K: usize> HessianDual for num_dual::HyperDualSVec64<K, K> {
     #[inline]
     fn seed1(&mut self, i: usize) {
         self.eps1 = num_dual::Derivative::derivative_generic(nalgebra::Const::<K>, nalgebra::Const::<1>, i);
@@ -871,6 +1068,33 @@ mod tests {
             close(o.eps2(i), t2[i], "eps2");
             for j in 0..3 {
                 close(o.eps12(i, j), t12[(i, j)], "eps12");
+            }
+        }
+    }
+
+    /// The symmetric type against HyperDual with ε₁ and ε₂ both seeded on
+    /// inputs (0, 1, 3): value, first derivatives and the whole ε₁ε₂ block
+    /// (both triangles) to 1e-13 relative.
+    #[test]
+    fn symmetric_matches_general_on_a_diagonal_block() {
+        let x0 = [0.7, -0.4, 1.3, 2.1];
+        let mut general = x0.map(Ours::constant);
+        let mut sym = x0.map(SymHyperDual::<3, 6>::constant);
+        for (k, &i) in [0, 1, 3].iter().enumerate() {
+            general[i].seed1(k);
+            general[i].seed2(k);
+            sym[i].seed(k);
+        }
+        let (g, s) = (f(general), f(sym));
+        let close = |a: f64, b: f64, what: &str| {
+            assert!((a - b).abs() <= 1e-13 * (1.0 + b.abs()), "{what}: symmetric {a:e}, general {b:e}");
+        };
+        close(s.re, g.re, "value");
+        assert!((0..3).all(|i| g.eps12(i, i).abs() > 1e-3), "the test function has second derivatives");
+        for i in 0..3 {
+            close(s.eps1(i), g.eps1(i), "eps1");
+            for j in 0..3 {
+                close(s.eps12(i, j), g.eps12(i, j), "eps12");
             }
         }
     }

@@ -3,6 +3,7 @@
 //! pattern holds every nonzero (a missing entry shows as a mismatch).
 mod common;
 use predgait_ocp::setup::{build, SimulationSettings};
+use predgait_ocp::transcription::GaitNlp;
 use std::path::PathBuf;
 
 fn registry(name: &str) -> PathBuf {
@@ -66,13 +67,7 @@ fn hessian_matches_finite_differences_bcn_cp1() {
     check(&p, SimulationSettings { mesh_intervals: 2, speed: 1.124, ..Default::default() });
 }
 
-fn lagrangian_gradient(
-    nlp: &mut predgait_ocp::transcription::GaitNlp,
-    x: &[f64],
-    sigma: f64,
-    lambda: &[f64],
-    s: &[(usize, usize)],
-) -> Vec<f64> {
+fn lagrangian_gradient(nlp: &mut GaitNlp, x: &[f64], sigma: f64, lambda: &[f64], s: &[(usize, usize)]) -> Vec<f64> {
     let mut g = vec![0.0; x.len()];
     nlp.gradient(x, &mut g);
     g.iter_mut().for_each(|v| *v *= sigma);
@@ -98,13 +93,34 @@ fn check(path: &std::path::Path, settings: SimulationSettings) {
     let mut hv = vec![0.0; hs.len()];
     nlp.hessian_values(&x, sigma, &lambda, &mut hv);
     // The muscles' blocks from their own inputs (default) equal those
-    // through the whole point function.
-    nlp.use_direct_muscle_hessian(false);
-    let mut through = vec![0.0; hs.len()];
-    nlp.hessian_values(&x, sigma, &lambda, &mut through);
-    nlp.use_direct_muscle_hessian(true);
-    let differ = hv.iter().zip(&through).map(|(a, b)| (a - b).abs() / (1.0 + a.abs())).fold(0.0, f64::max);
-    assert!(differ < 1e-12, "muscle blocks: the two paths differ by {differ:e}");
+    // through the whole point function, and the diagonal blocks by
+    // symmetric hyper-duals (default) those by general ones; each way has
+    // its own pattern, so the entries are compared by (row, column).
+    let entries = |hs: &[(usize, usize)], hv: &[f64]| {
+        let mut e = std::collections::HashMap::new();
+        for (&rc, &v) in hs.iter().zip(hv) {
+            *e.entry(rc).or_insert(0.0) += v;
+        }
+        e
+    };
+    let default = entries(&hs, &hv);
+    type Way = fn(&mut GaitNlp, bool);
+    let ways: [(&str, Way); 2] = [
+        ("muscle blocks through the whole point function", |nlp, on| nlp.use_direct_muscle_hessian(!on)),
+        ("general hyper-duals on diagonal blocks", |nlp, on| nlp.use_symmetric_diagonal_blocks(!on)),
+    ];
+    for (way, set) in ways {
+        set(&mut nlp, true);
+        let other_hs = nlp.hessian_structure().unwrap();
+        let mut other = vec![0.0; other_hs.len()];
+        nlp.hessian_values(&x, sigma, &lambda, &mut other);
+        set(&mut nlp, false);
+        let other = entries(&other_hs, &other);
+        assert_eq!(other.len(), default.len(), "{way}: the same entries");
+        let differ =
+            default.iter().map(|(rc, a)| (a - other.get(rc).copied().unwrap_or(f64::NAN)).abs() / (1.0 + a.abs())).fold(0.0, f64::max);
+        assert!(differ < 1e-12, "{way}: differs from the default by {differ:e}");
+    }
     let to_dense = |hs: &[(usize, usize)], hv: &[f64]| {
         let mut dense = vec![vec![0.0; n]; n];
         for (&(r, c), v) in hs.iter().zip(hv) {

@@ -7,7 +7,10 @@
 //! Hessian is computed exactly by forward-over-forward AD (hyper-dual
 //! numbers, [`HyperDual<K>`]) over its own inputs in chunks of K:
 //! a muscle's (a, F̃ᵀ, ȧ, dF̃ᵀ/dt and the q, q̇ it spans), the skeleton's
-//! q, q̇ with each other. The skeleton is affine in q̈ (and linear in the
+//! q, q̇ with each other. A block on the diagonal (a chunk with itself)
+//! seeds ε₁ and ε₂ on the same inputs, so it runs on [`SymHyperDual`]
+//! (ε₂ = ε₁, the upper triangle of ε₁ε₂ only); a muscle with at most
+//! [`MAX_MUSCLE_PASS`] inputs is one such block. The skeleton is affine in q̈ (and linear in the
 //! actuator activations): with M(q) the symmetric mass matrix,
 //! ∂²(λᵀτ)/∂q ∂q̈ = ∂(M(q) λ)/∂q, and M(q) λ = τ(q, q̇, λ) − τ(q, q̇, 0), so
 //! that block takes first-order dual passes only (one per coordinate). The
@@ -15,7 +18,7 @@
 //! are added analytically; periodicity and the average speed are linear.
 
 use super::GaitNlp;
-use crate::hyper_dual::{HessianDual, HyperDual};
+use crate::hyper_dual::{HessianDual, HyperDual, SymHyperDual};
 use crate::point::{EvalMask, PointLayout, SkeletonPart, Workspace};
 use num_dual::{Dual64, DualNum};
 use predgait_model::Model;
@@ -23,6 +26,11 @@ use rayon::prelude::*;
 
 const K: usize = 8;
 type Hd = HyperDual<K>;
+/// A diagonal block's hyper-dual numbers (ε₂ = ε₁), for chunks of K.
+type Sd = SymHyperDual<K, { K * (K + 1) / 2 }>;
+/// The most inputs a muscle's Hessian takes in one symmetric pass (more:
+/// chunks of K).
+const MAX_MUSCLE_PASS: usize = 16;
 
 /// One hyper-dual pass: the part it evaluates and the two input chunks
 /// seeded (ε₁ on `a`, ε₂ on `b`; `a == b` on diagonal blocks).
@@ -56,16 +64,9 @@ pub struct HessianPattern {
     /// Per collocation point: structure positions of the analytic
     /// diagonal cost entries (local input, position).
     diag_pos: Vec<Vec<(usize, usize)>>,
-    /// Muscle blocks from the muscle's own inputs ([`muscle_block`]; the
-    /// default) rather than through the whole point function with one part
-    /// masked in (the same values; the baseline of `bench_ocp -- jacobian`).
-    pub direct_muscles: bool,
-    /// The skeleton's blocks by subtree ([`GaitNlp::enable_exact_hessian_with`]).
-    skeleton_by_subtree: bool,
-    /// The passes by num-dual's `HyperDualSVec64<K, K>` instead of
-    /// [`HyperDual<K>`] (the same values; the baseline of `bench_ocp --
-    /// jacobian`).
-    pub num_dual_hyper_duals: bool,
+    /// How the passes are formed (the default, or a baseline of `bench_ocp
+    /// -- jacobian`; the values are the same).
+    ways: HessianWays,
     /// Per collocation point and state: positions of (t_f, rate variable)
     /// and, with a decay term, (t_f, state).
     defect_pos: Vec<Vec<(usize, Option<usize>)>>,
@@ -79,6 +80,41 @@ struct QqddPass {
     k: usize,
     j: Vec<usize>,
     part: Option<SkeletonPart>,
+}
+
+/// How the Hessian's passes are formed; every way gives the same values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct HessianWays {
+    /// The skeleton's blocks by subtree ([`GaitNlp::enable_exact_hessian_with`]).
+    skeleton_by_subtree: bool,
+    /// Muscle blocks from the muscle's own inputs ([`muscle_block`]) rather
+    /// than through the whole point function with one part masked in.
+    direct_muscles: bool,
+    /// num-dual's `HyperDualSVec64<K, K>` instead of [`HyperDual<K>`].
+    num_dual: bool,
+    /// Diagonal blocks by [`SymHyperDual`] (half the ε₁ε₂ work), and a
+    /// muscle's whole block in one such pass when it has at most
+    /// [`MAX_MUSCLE_PASS`] inputs (with `direct_muscles`, not `num_dual`).
+    symmetric: bool,
+}
+
+impl HessianWays {
+    const DEFAULT: HessianWays = HessianWays { skeleton_by_subtree: true, direct_muscles: true, num_dual: false, symmetric: true };
+
+    /// Diagonal blocks by [`SymHyperDual`].
+    fn symmetric(&self) -> bool {
+        self.symmetric && !self.num_dual
+    }
+
+    /// A muscle's inputs (positions 0..n) in the chunks its passes seed.
+    fn muscle_chunks(&self, n: usize) -> Vec<Vec<usize>> {
+        let positions: Vec<usize> = (0..n).collect();
+        if self.symmetric() && self.direct_muscles && n <= MAX_MUSCLE_PASS {
+            vec![positions]
+        } else {
+            chunks(&positions)
+        }
+    }
 }
 
 fn chunks(v: &[usize]) -> Vec<Vec<usize>> {
@@ -99,16 +135,30 @@ impl GaitNlp {
     /// Evaluate the muscles' Hessian blocks from their own inputs (default)
     /// or, `false`, through the whole point function (the baseline).
     pub fn use_direct_muscle_hessian(&mut self, on: bool) {
-        if let Some(h) = self.hessian.as_mut() {
-            h.direct_muscles = on;
-        }
+        self.rebuild_hessian(|w| w.direct_muscles = on);
     }
 
     /// Evaluate the passes with num-dual's hyper-dual numbers (`true`, the
     /// baseline) or with [`HyperDual`] (`false`, the default).
     pub fn use_num_dual_hyper_duals(&mut self, on: bool) {
-        if let Some(h) = self.hessian.as_mut() {
-            h.num_dual_hyper_duals = on;
+        self.rebuild_hessian(|w| w.num_dual = on);
+    }
+
+    /// Evaluate the diagonal blocks with [`SymHyperDual`] and each muscle
+    /// in one pass (`true`, the default) or every block with [`HyperDual`]
+    /// in chunks of K (`false`, the baseline).
+    pub fn use_symmetric_diagonal_blocks(&mut self, on: bool) {
+        self.rebuild_hessian(|w| w.symmetric = on);
+    }
+
+    /// Rebuild an enabled Hessian pattern with its ways changed by `f`.
+    fn rebuild_hessian(&mut self, f: impl FnOnce(&mut HessianWays)) {
+        if let Some(h) = &self.hessian {
+            let mut ways = h.ways;
+            f(&mut ways);
+            if ways != h.ways {
+                self.build_hessian_pattern(ways);
+            }
         }
     }
 
@@ -126,11 +176,17 @@ impl GaitNlp {
     /// other way.
     pub fn enable_exact_hessian_with(&mut self, skeleton_by_subtree: bool) -> Result<(), String> {
         self.exact_hessian_supported()?;
-        if let Some(h) = &self.hessian {
-            if h.skeleton_by_subtree == skeleton_by_subtree {
-                return Ok(());
-            }
+        let mut ways = self.hessian.as_ref().map_or(HessianWays::DEFAULT, |h| h.ways);
+        ways.skeleton_by_subtree = skeleton_by_subtree;
+        if self.hessian.as_ref().map(|h| h.ways) != Some(ways) {
+            self.build_hessian_pattern(ways);
         }
+        Ok(())
+    }
+
+    /// The passes per collocation point and where their entries land.
+    fn build_hessian_pattern(&mut self, ways: HessianWays) {
+        let skeleton_by_subtree = ways.skeleton_by_subtree;
         let l = self.layout;
         let (nq, nm) = (l.nq, l.nm);
         let mut blocks = Vec::new();
@@ -167,8 +223,7 @@ impl GaitNlp {
             mask.muscles[m] = true;
             let span = &self.dynamics.surrogates.muscles[m].coordinate_indices;
             let inputs = muscle_inputs(&l, m, span);
-            let positions: Vec<usize> = (0..inputs.len()).collect();
-            let cm = chunks(&positions);
+            let cm = ways.muscle_chunks(inputs.len());
             let global = |c: &[usize]| c.iter().map(|&p| inputs[p]).collect::<Vec<_>>();
             for i in 0..cm.len() {
                 for j in i..cm.len() {
@@ -241,19 +296,7 @@ impl GaitNlp {
                     .collect(),
             );
         }
-        self.hessian = Some(HessianPattern {
-            blocks,
-            structure,
-            point_pos,
-            qqdd,
-            qqdd_pos,
-            diag_pos,
-            direct_muscles: true,
-            num_dual_hyper_duals: false,
-            skeleton_by_subtree,
-            defect_pos,
-        });
-        Ok(())
+        self.hessian = Some(HessianPattern { blocks, structure, point_pos, qqdd, qqdd_pos, diag_pos, ways, defect_pos });
     }
 
     /// Lower-triangle structure of the exact Hessian (after
@@ -294,7 +337,11 @@ impl GaitNlp {
             p_met,
             c_tp: &c_tp,
         };
-        let per_point = if hp.num_dual_hyper_duals { ctx.values::<num_dual::HyperDualSVec64<K, K>>() } else { ctx.values::<Hd>() };
+        let per_point = if hp.ways.num_dual {
+            ctx.values::<num_dual::HyperDualSVec64<K, K>, num_dual::HyperDualSVec64<K, K>>()
+        } else {
+            ctx.values::<Hd, Sd>()
+        };
         for (c, v) in per_point.iter().enumerate() {
             let (pairs, cross) = v.split_at(hp.point_pos[c].len());
             for (&p, &h) in hp.point_pos[c].iter().zip(pairs) {
@@ -359,8 +406,9 @@ struct PointContext<'a> {
 impl PointContext<'_> {
     /// Per collocation point (in parallel), the values of its local pairs
     /// (in the order of the pattern's blocks) and then of its (q_k, q̈_j)
-    /// entries, by hyper-dual numbers of type H.
-    fn values<H: HessianDual<K>>(&self) -> Vec<Vec<f64>> {
+    /// entries, by hyper-dual numbers of type H (D on the skeleton's
+    /// diagonal blocks when they are symmetric).
+    fn values<H: HessianDual, D: HessianDual>(&self) -> Vec<Vec<f64>> {
         let PointContext { hp, dynamics, inputs, rows, lambda, obj_factor, b_weights, scale, k_met, p_met, c_tp } = *self;
         let l = dynamics.layout;
         let (nq, nm, nc) = (l.nq, l.nm, l.n_constraints());
@@ -370,34 +418,44 @@ impl PointContext<'_> {
             .map_init(
                 || {
                     (
-                        Workspace::<H>::new(&dynamics.model),
-                        vec![H::from(0.0); l.n_outputs()],
-                        vec![H::from(0.0); l.n_inputs()],
+                        (Workspace::<H>::new(&dynamics.model), vec![H::from(0.0); l.n_outputs()], vec![H::from(0.0); l.n_inputs()]),
+                        (Workspace::<D>::new(&dynamics.model), vec![D::from(0.0); l.n_outputs()], vec![D::from(0.0); l.n_inputs()]),
                         Workspace::<Dual64>::new(&dynamics.model),
                         [vec![Dual64::from(0.0); l.n_outputs()], vec![Dual64::from(0.0); l.n_outputs()]],
                         vec![Dual64::from(0.0); l.n_inputs()],
                     )
                 },
-                |(ws, out, xh, wsd, outd, xd), (c, inp)| {
+                |((ws, out, xh), (ws_s, out_s, xh_s), wsd, outd, xd), (c, inp)| {
                     let lam = &lambda[rows[c]..rows[c] + nc];
                     let cf = obj_factor * b_weights[c % 3] * scale;
                     let mut values = Vec::new();
                     for (v, &xi) in xh.iter_mut().zip(inp) {
                         *v = H::from(xi);
                     }
+                    for (v, &xi) in xh_s.iter_mut().zip(inp) {
+                        *v = D::from(xi);
+                    }
+                    let symmetric = hp.ways.symmetric();
                     for b in &hp.blocks {
-                        let h = match (&b.muscle, hp.direct_muscles) {
+                        let v = &mut values;
+                        match (&b.muscle, hp.ways.direct_muscles) {
                             (Some((m, a_local, b_local)), true) => {
-                                muscle_block::<H>(dynamics, *m, inp, a_local, b_local, lam, cf * k_met, p_met)
-                            }
-                            _ => skeleton_block(dynamics, b, inp, xh, out, ws, lam, cf, k_met, p_met, c_tp),
-                        };
-                        for ia in 0..b.a.len() {
-                            for ib in 0..b.b.len() {
-                                if !b.diagonal || ia >= ib {
-                                    values.push(h[(ia, ib)]);
+                                let mb = MuscleBlock { dynamics, m: *m, inp, a: a_local, b: b_local, lam, c_met: cf * k_met, p_met };
+                                match (symmetric && b.diagonal, a_local.len()) {
+                                    (false, _) => push_block(b, &mb.phi::<H>(), v),
+                                    (true, ..=8) => push_block(b, &mb.phi::<Sd>(), v),
+                                    (true, ..=12) => push_block(b, &mb.phi::<SymHyperDual<12, 78>>(), v),
+                                    (true, _) => push_block(
+                                        b,
+                                        &mb.phi::<SymHyperDual<MAX_MUSCLE_PASS, { MAX_MUSCLE_PASS * (MAX_MUSCLE_PASS + 1) / 2 }>>(),
+                                        v,
+                                    ),
                                 }
                             }
+                            _ if symmetric && b.diagonal => {
+                                push_block(b, &skeleton_block(dynamics, b, inp, xh_s, out_s, ws_s, lam, cf, k_met, p_met, c_tp), v)
+                            }
+                            _ => push_block(b, &skeleton_block(dynamics, b, inp, xh, out, ws, lam, cf, k_met, p_met, c_tp), v),
                         }
                     }
                     // (q_k, q̈_j): ∂/∂q_k of (M(q) λ_dyn)_j = out_dyn_j(q, q̇, λ_dyn) − out_dyn_j(q, q̇, 0)
@@ -428,55 +486,72 @@ impl PointContext<'_> {
     }
 }
 
+/// A block's entries (row ≥ column on a diagonal block) from Φ's ε₁ε₂
+/// part, in the order of the pattern's local pairs.
+fn push_block<H: HessianDual>(b: &Block, phi: &H, values: &mut Vec<f64>) {
+    for ia in 0..b.a.len() {
+        for ib in 0..b.b.len() {
+            if !b.diagonal || ia >= ib {
+                values.push(phi.eps12(ia, ib));
+            }
+        }
+    }
+}
+
 /// One muscle's block of the Hessian at a collocation point, of the
 /// muscle's terms of the point's Lagrangian as
 /// [`crate::point::PointDynamics::eval_parts`] forms them: Φₘ =
 /// λ_Hill·residual + λ·activation-rate bounds + Σⱼ λ_dyn,ⱼ·(−rⱼ F_T)/scale
 /// plus c·Ėₘᵖ, by hyper-duals over its own inputs only (ε₁ on positions
 /// `a`, ε₂ on `b`).
-#[allow(clippy::too_many_arguments)]
-fn muscle_block<H: HessianDual<K>>(
-    dynamics: &crate::point::PointDynamics,
+struct MuscleBlock<'a> {
+    dynamics: &'a crate::point::PointDynamics,
     m: usize,
-    inp: &[f64],
-    a: &[usize],
-    b: &[usize],
-    lam: &[f64],
+    inp: &'a [f64],
+    a: &'a [usize],
+    b: &'a [usize],
+    lam: &'a [f64],
     c_met: f64,
     p_met: i32,
-) -> nalgebra::SMatrix<f64, K, K> {
-    let l = dynamics.layout;
-    let span = &dynamics.surrogates.muscles[m].coordinate_indices;
-    let nc = span.len();
-    let mut local = [H::from(0.0); 4 + 2 * crate::point::MAX_SPANNED];
-    for (k, j) in muscle_inputs(&l, m, span).into_iter().enumerate() {
-        local[k] = H::from(inp[j]);
-    }
-    for (i, &p) in a.iter().enumerate() {
-        local[p].seed1(i);
-    }
-    for (i, &p) in b.iter().enumerate() {
-        local[p].seed2(i);
-    }
-    let o = dynamics.eval_muscle(m, &local[4..4 + nc], &local[4 + nc..4 + 2 * nc], [local[0], local[1], local[2], local[3]]);
-    let mut phi = o.hill_residual * lam[l.out_hill(m)]
-        + o.activation_rate_upper * lam[l.out_act_hi(m)]
-        + o.activation_rate_lower * lam[l.out_act_lo(m)];
-    for (j, &c) in span.iter().enumerate() {
-        phi -= o.moment_arms[j] * o.tendon_force * (lam[l.out_dyn(c)] / dynamics.dynamics_scale);
-    }
-    if c_met != 0.0 {
-        phi += DualNum::powi(&o.metabolic_rate, p_met) * c_met;
-    }
-    nalgebra::SMatrix::from_fn(|i, j| phi.eps12(i, j))
 }
 
-/// A block of the point's Lagrangian by hyper-duals through the point
+impl MuscleBlock<'_> {
+    /// Φₘ with its ε₁ε₂ part, by hyper-dual numbers of type H.
+    fn phi<H: HessianDual>(&self) -> H {
+        let MuscleBlock { dynamics, m, inp, a, b, lam, c_met, p_met } = *self;
+        let l = dynamics.layout;
+        let span = &dynamics.surrogates.muscles[m].coordinate_indices;
+        let nc = span.len();
+        let mut local = [H::from(0.0); 4 + 2 * crate::point::MAX_SPANNED];
+        for (k, j) in muscle_inputs(&l, m, span).into_iter().enumerate() {
+            local[k] = H::from(inp[j]);
+        }
+        for (i, &p) in a.iter().enumerate() {
+            local[p].seed1(i);
+        }
+        for (i, &p) in b.iter().enumerate() {
+            local[p].seed2(i);
+        }
+        let o = dynamics.eval_muscle(m, &local[4..4 + nc], &local[4 + nc..4 + 2 * nc], [local[0], local[1], local[2], local[3]]);
+        let mut phi = o.hill_residual * lam[l.out_hill(m)]
+            + o.activation_rate_upper * lam[l.out_act_hi(m)]
+            + o.activation_rate_lower * lam[l.out_act_lo(m)];
+        for (j, &c) in span.iter().enumerate() {
+            phi -= o.moment_arms[j] * o.tendon_force * (lam[l.out_dyn(c)] / dynamics.dynamics_scale);
+        }
+        if c_met != 0.0 {
+            phi += DualNum::powi(&o.metabolic_rate, p_met) * c_met;
+        }
+        phi
+    }
+}
+
+/// Φ of a block of the point's Lagrangian by hyper-duals through the point
 /// function, with the parts of `b.mask` evaluated (the skeleton's blocks;
 /// with `direct_muscles` off, the muscles' too): `xh` holds the point's
 /// inputs as real parts and is left so.
 #[allow(clippy::too_many_arguments)]
-fn skeleton_block<H: HessianDual<K>>(
+fn skeleton_block<H: HessianDual>(
     dynamics: &crate::point::PointDynamics,
     b: &Block,
     inp: &[f64],
@@ -488,7 +563,7 @@ fn skeleton_block<H: HessianDual<K>>(
     k_met: f64,
     p_met: i32,
     c_tp: &[f64],
-) -> nalgebra::SMatrix<f64, K, K> {
+) -> H {
     let l = dynamics.layout;
     let (nq, nm) = (l.nq, l.nm);
     for (i, &j) in b.a.iter().enumerate() {
@@ -526,7 +601,7 @@ fn skeleton_block<H: HessianDual<K>>(
         }
         phi += cost * cf;
     }
-    nalgebra::SMatrix::from_fn(|i, j| phi.eps12(i, j))
+    phi
 }
 
 /// The skeleton's q, q̇ inputs in chunks of at most K that follow the

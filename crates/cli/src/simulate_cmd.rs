@@ -40,8 +40,9 @@ struct IpoptSettings {
     /// The coarse stages' tolerance (None: `tol`).
     coarse_tol: Option<f64>,
     /// IPOPT options of the coarse stages only, over `options`
-    /// (`[ipopt.mesh_continuation_options]`).
-    coarse_options: Vec<(String, predgait_ipopt::OptionValue)>,
+    /// (`[ipopt.mesh_continuation_options]`): one value for every stage, or
+    /// one per stage.
+    coarse_options: Vec<(String, Vec<predgait_ipopt::OptionValue>)>,
 }
 
 /// `hessian = "exact" | "limited-memory"` as `exact_hessian`.
@@ -210,7 +211,7 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
                     ip.constr_viol_tol = Some(t)
                 }
                 ("ipopt", "max_iter") => ip.max_iter = num(v, &k, &file)? as i32,
-                ("ipopt", "options") => ip.options = ipopt_options(v, &file, &k)?,
+                ("ipopt", "options") => ip.options = ipopt_options(v, &file, &k)?.into_iter().map(|(k, mut v)| (k, v.remove(0))).collect(),
                 ("ipopt", "mesh_continuation_options") => ip.coarse_options = ipopt_options(v, &file, &k)?,
                 ("ipopt", "log") => ip.log = v.as_bool().ok_or_else(|| format!("{file}: {k}: expected true or false"))?,
                 ("ipopt", "carry_inertia_correction") => {
@@ -257,6 +258,14 @@ fn read_config(path: &Path, s: &mut SimulationSettings, ip: &mut IpoptSettings) 
         return Err(format!(
             "{file}: ipopt.mesh_continuation_hessian: {nh} Hessians for {ns} mesh_continuation stages (give one for all, or one per stage)"
         ));
+    }
+    for (key, values) in &ip.coarse_options {
+        if values.len() > 1 && values.len() != ns {
+            return Err(format!(
+                "{file}: ipopt.mesh_continuation_options.{key}: {} values for {ns} mesh_continuation stages (give one for all, or one per stage)",
+                values.len()
+            ));
+        }
     }
     predgait_ocp::bounds::merge(&mut s.coordinate_bounds, &bound_overrides);
     override_rows(&mut s.specific_tensions, tension_overrides.into_iter().map(|(m, v)| (m, v * 1e6)));
@@ -596,16 +605,23 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
     if let Some(t) = ip.coarse_tol {
         out += &format!("mesh_continuation_tol = {t:?}\n");
     }
-    for (table, options) in [("options", &ip.options), ("mesh_continuation_options", &ip.coarse_options)] {
-        if options.is_empty() {
-            continue;
+    let toml_value = |v: &predgait_ipopt::OptionValue| match v {
+        predgait_ipopt::OptionValue::Str(s) => format!("\"{s}\""),
+        predgait_ipopt::OptionValue::Int(i) => format!("{i}"),
+        predgait_ipopt::OptionValue::Num(x) => format!("{x:?}"),
+    };
+    if !ip.options.is_empty() {
+        out += "\n[ipopt.options]\n";
+        for (k, v) in &ip.options {
+            out += &format!("{k} = {}\n", toml_value(v));
         }
-        out += &format!("\n[ipopt.{table}]\n");
-        for (k, v) in options {
-            out += &match v {
-                predgait_ipopt::OptionValue::Str(s) => format!("{k} = \"{s}\"\n"),
-                predgait_ipopt::OptionValue::Int(i) => format!("{k} = {i}\n"),
-                predgait_ipopt::OptionValue::Num(x) => format!("{k} = {x:?}\n"),
+    }
+    if !ip.coarse_options.is_empty() {
+        out += "\n[ipopt.mesh_continuation_options]\n";
+        for (k, values) in &ip.coarse_options {
+            out += &match values.as_slice() {
+                [one] => format!("{k} = {}\n", toml_value(one)),
+                per_stage => format!("{k} = [{}]\n", per_stage.iter().map(toml_value).collect::<Vec<_>>().join(", ")),
             };
         }
     }
@@ -614,9 +630,11 @@ fn settings_toml(s: &SimulationSettings, ip: &IpoptSettings, model: &Path, guess
 
 /// `[ipopt.options]` (or `[ipopt.mesh_continuation_options]`, the coarse
 /// stages' own, named by `table`): IPOPT options by name (strings,
-/// integers, floats; true/false as yes/no). Options predgait sets itself, or that would abort
-/// or break the solve, are refused with the reason.
-fn ipopt_options(v: &toml::Value, file: &str, table: &str) -> Result<Vec<(String, predgait_ipopt::OptionValue)>, String> {
+/// integers, floats; true/false as yes/no), each with one value (the coarse
+/// stages' may also be a list, one value per stage). Options predgait sets
+/// itself, or that would abort or break the solve, are refused with the
+/// reason.
+fn ipopt_options(v: &toml::Value, file: &str, table: &str) -> Result<Vec<(String, Vec<predgait_ipopt::OptionValue>)>, String> {
     use predgait_ipopt::OptionValue;
     let t = v.as_table().ok_or_else(|| format!("{file}: {table}: expected a table of IPOPT option = value"))?;
     let coarse = table == "ipopt.mesh_continuation_options";
@@ -637,21 +655,33 @@ fn ipopt_options(v: &toml::Value, file: &str, table: &str) -> Result<Vec<(String
             }
             _ => {}
         }
-        let value = match v {
-            toml::Value::String(s) => OptionValue::Str(s.clone()),
-            toml::Value::Integer(i) => OptionValue::Int(i32::try_from(*i).map_err(|_| format!("{file}: {key}: {i} is out of range"))?),
-            toml::Value::Float(x) if x.is_finite() => OptionValue::Num(*x),
-            toml::Value::Boolean(b) => OptionValue::from(*b),
-            _ => return Err(format!("{file}: {key}: expected a string, integer, float or true/false")),
+        let value = |v: &toml::Value| -> Result<OptionValue, String> {
+            let value = match v {
+                toml::Value::String(s) => OptionValue::Str(s.clone()),
+                toml::Value::Integer(i) => OptionValue::Int(i32::try_from(*i).map_err(|_| format!("{file}: {key}: {i} is out of range"))?),
+                toml::Value::Float(x) if x.is_finite() => OptionValue::Num(*x),
+                toml::Value::Boolean(b) => OptionValue::from(*b),
+                _ if coarse => {
+                    return Err(format!(
+                        "{file}: {key}: expected a string, integer, float or true/false, or a list of them (one per stage)"
+                    ))
+                }
+                _ => return Err(format!("{file}: {key}: expected a string, integer, float or true/false")),
+            };
+            // IPOPT 3.11.9 aborts the whole process with this scaling method.
+            if k == "nlp_scaling_method"
+                && matches!(&value, OptionValue::Str(s) if s == "equilibration-based")
+                && predgait_ipopt::IPOPT_VERSION.starts_with("3.11")
+            {
+                return Err(format!("{file}: {key}: \"equilibration-based\" aborts IPOPT {}", predgait_ipopt::IPOPT_VERSION));
+            }
+            Ok(value)
         };
-        // IPOPT 3.11.9 aborts the whole process with this scaling method.
-        if k == "nlp_scaling_method"
-            && matches!(&value, OptionValue::Str(s) if s == "equilibration-based")
-            && predgait_ipopt::IPOPT_VERSION.starts_with("3.11")
-        {
-            return Err(format!("{file}: {key}: \"equilibration-based\" aborts IPOPT {}", predgait_ipopt::IPOPT_VERSION));
-        }
-        out.push((k.clone(), value));
+        let values = match v {
+            toml::Value::Array(list) if coarse && !list.is_empty() => list.iter().map(value).collect::<Result<_, _>>()?,
+            v => vec![value(v)?],
+        };
+        out.push((k.clone(), values));
     }
     Ok(out)
 }
@@ -915,9 +945,6 @@ fn solve_guess(
         coarse_options: Vec::new(),
         ..ip.clone()
     };
-    // The coarse stages' own options replace those of the same name.
-    let mut coarse_options: Vec<_> = ip.options.iter().filter(|(k, _)| !ip.coarse_options.iter().any(|(c, _)| c == k)).cloned().collect();
-    coarse_options.extend(ip.coarse_options.iter().cloned());
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the predgait executable: {e}"))?;
     let mut from = guess_arg.to_string();
     let mut stages = Vec::new();
@@ -927,8 +954,11 @@ fn solve_guess(
             [one] => *one,
             per_stage => per_stage[stage],
         };
-        let coarse_ip =
-            IpoptSettings { exact_hessian: exact, tol: ip.coarse_tol.unwrap_or(ip.tol), options: coarse_options.clone(), ..single.clone() };
+        // The coarse stages' own options (this stage's value) replace those
+        // of the same name.
+        let mut options: Vec<_> = ip.options.iter().filter(|(k, _)| !ip.coarse_options.iter().any(|(c, _)| c == k)).cloned().collect();
+        options.extend(ip.coarse_options.iter().map(|(k, v)| (k.clone(), v[if v.len() > 1 { stage } else { 0 }].clone())));
+        let coarse_ip = IpoptSettings { exact_hessian: exact, tol: ip.coarse_tol.unwrap_or(ip.tol), options, ..single.clone() };
         let dir = out.join(format!("mesh-{n}"));
         if !quiet {
             eprintln!("mesh continuation: {n} intervals into {}", dir.display());

@@ -451,7 +451,13 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
         ("mesh_continuation_tol = 0", "mesh_continuation_tol"),
         ("carry_inertia_correction = 1", "ipopt.carry_inertia_correction"),
         ("[ipopt.mesh_continuation_options]\ntol = 1e-3", "ipopt.mesh_continuation_tol"),
-        ("[ipopt.mesh_continuation_options]\nbound_push = [1]", "ipopt.mesh_continuation_options.bound_push"),
+        ("[ipopt.mesh_continuation_options]\nbound_push = [[1.0]]", "ipopt.mesh_continuation_options.bound_push"),
+        ("[ipopt.mesh_continuation_options]\nbound_push = []", "ipopt.mesh_continuation_options.bound_push"),
+        (
+            "[ipopt.mesh_continuation_options]\nbound_push = [0.1, 0.2]",
+            "ipopt.mesh_continuation_options.bound_push: 2 values for 1 mesh_continuation stages",
+        ),
+        ("[ipopt.options]\nbound_push = [0.1]", "ipopt.options.bound_push"),
     ] {
         std::fs::write(&cfg, format!("[ipopt]\nmesh_continuation = [2]\n{bad}\n")).unwrap();
         let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
@@ -463,8 +469,8 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
 
 /// The coarse stages take `mesh_continuation_hessian` (one per stage here),
 /// `mesh_continuation_tol` and `[ipopt.mesh_continuation_options]` (over
-/// `[ipopt.options]`); the problem's mesh keeps `hessian`, `tol` and
-/// `[ipopt.options]`.
+/// `[ipopt.options]`; a list is one value per stage); the problem's mesh
+/// keeps `hessian`, `tol` and `[ipopt.options]`.
 #[test]
 fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     let dir = std::env::temp_dir().join(format!("predgait-sim-cont-stage-{}", std::process::id()));
@@ -473,20 +479,21 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     std::fs::write(
         &cfg,
         "[ipopt]\nhessian = \"exact\"\ncarry_inertia_correction = true\nmesh_continuation = [2, 3]\nmesh_continuation_hessian = [\"limited-memory\", \"exact\"]\nmesh_continuation_tol = 1e-3\n\
-         [ipopt.options]\nmumps_scaling = 0\nacceptable_iter = 12\n[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 1e-4\n",
+         [ipopt.options]\nmumps_scaling = 0\nacceptable_iter = 12\n[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 1e-4\nmu_oracle = [\"probing\", \"quality-function\"]\n",
     )
     .unwrap();
     let out = dir.join("out");
     let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "2", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    for (n, hessian) in [(2, "limited-memory"), (3, "exact")] {
+    for (n, hessian, oracle) in [(2, "limited-memory", "probing"), (3, "exact", "quality-function")] {
         let coarse = std::fs::read_to_string(out.join(format!("mesh-{n}/settings.toml"))).unwrap();
         assert!(coarse.contains(&format!("hessian = \"{hessian}\"")) && coarse.contains("tol = 0.001\n"), "{coarse}");
         assert!(coarse.contains("carry_inertia_correction = true\n"), "{coarse}");
         let options: Vec<&str> = coarse.split("[ipopt.options]\n").nth(1).unwrap_or_default().lines().collect();
         let mut sorted = options.clone();
         sorted.sort();
-        assert_eq!(sorted, ["acceptable_iter = 3", "acceptable_obj_change_tol = 0.0001", "mumps_scaling = 0"], "{coarse}");
+        let oracle = format!("mu_oracle = \"{oracle}\"");
+        assert_eq!(sorted, ["acceptable_iter = 3", "acceptable_obj_change_tol = 0.0001", &oracle, "mumps_scaling = 0"], "{coarse}");
     }
     let fine = std::fs::read_to_string(out.join("settings.toml")).unwrap();
     assert!(fine.contains("hessian = \"exact\"") && fine.contains("tol = 0.0001\n"), "{fine}");
@@ -495,7 +502,9 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
         fine.split("[ipopt.mesh_continuation_options]\n")
             .next()
             .is_some_and(|f| f.contains("mumps_scaling = 0\n") && f.contains("acceptable_iter = 12\n"))
-            && fine.contains("[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 0.0001\n"),
+            && fine.contains(
+                "[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 0.0001\nmu_oracle = [\"probing\", \"quality-function\"]\n"
+            ),
         "{fine}"
     );
     assert!(

@@ -28,24 +28,24 @@ const E1: u8 = 1;
 const E2: u8 = 2;
 const E12: u8 = 4;
 
-/// A hyper-dual number with K first-direction and K second-direction
+/// A hyper-dual number with K1 first-direction and K2 second-direction
 /// derivatives (see the module documentation).
 #[derive(Clone, Copy)]
-pub struct HyperDual<const K: usize> {
+pub struct HyperDual<const K1: usize, const K2: usize = K1> {
     /// Value.
     pub re: f64,
-    eps1: [f64; K],
-    eps2: [f64; K],
-    eps12: [[f64; K]; K],
+    eps1: [f64; K1],
+    eps2: [f64; K2],
+    eps12: [[f64; K2]; K1],
     /// Which of e1, e2, e12 may be nonzero (E1 | E2 | E12).
     parts: u8,
 }
 
-impl<const K: usize> HyperDual<K> {
+impl<const K1: usize, const K2: usize> HyperDual<K1, K2> {
     /// A constant: all derivative parts zero.
     #[inline]
     pub fn constant(re: f64) -> Self {
-        HyperDual { re, eps1: [0.0; K], eps2: [0.0; K], eps12: [[0.0; K]; K], parts: 0 }
+        HyperDual { re, eps1: [0.0; K1], eps2: [0.0; K2], eps12: [[0.0; K2]; K1], parts: 0 }
     }
 
     /// Seed ∂/∂ε₁ᵢ = 1 (the value is the i-th input of the first chunk).
@@ -86,20 +86,20 @@ impl<const K: usize> HyperDual<K> {
         let mut r = Self::constant(f0);
         let p = self.parts;
         if p & E1 != 0 {
-            for i in 0..K {
+            for i in 0..K1 {
                 r.eps1[i] = f1 * self.eps1[i];
             }
         }
         if p & E2 != 0 {
-            for j in 0..K {
+            for j in 0..K2 {
                 r.eps2[j] = f1 * self.eps2[j];
             }
         }
         let cross = p & E1 != 0 && p & E2 != 0;
         if p & E12 != 0 || cross {
-            for i in 0..K {
+            for i in 0..K1 {
                 let a = f2 * self.eps1[i];
-                for j in 0..K {
+                for j in 0..K2 {
                     r.eps12[i][j] = f1 * self.eps12[i][j] + a * self.eps2[j];
                 }
             }
@@ -118,19 +118,19 @@ impl<const K: usize> HyperDual<K> {
         let mut r = Self::constant(g);
         let p = x.parts | y.parts;
         if p & E1 != 0 {
-            for i in 0..K {
+            for i in 0..K1 {
                 r.eps1[i] = gx * x.eps1[i] + gy * y.eps1[i];
             }
         }
         if p & E2 != 0 {
-            for j in 0..K {
+            for j in 0..K2 {
                 r.eps2[j] = gx * x.eps2[j] + gy * y.eps2[j];
             }
         }
         if p & E12 != 0 || (p & E1 != 0 && p & E2 != 0) {
-            for i in 0..K {
+            for i in 0..K1 {
                 let (ax, ay) = (gxx * x.eps1[i] + gxy * y.eps1[i], gxy * x.eps1[i] + gyy * y.eps1[i]);
-                for j in 0..K {
+                for j in 0..K2 {
                     r.eps12[i][j] = gx * x.eps12[i][j] + gy * y.eps12[i][j] + ax * x.eps2[j] + ay * y.eps2[j];
                 }
             }
@@ -148,20 +148,20 @@ impl<const K: usize> HyperDual<K> {
         let mut r = Self::constant(a.re * b.re);
         let p = a.parts | b.parts;
         if p & E1 != 0 {
-            for i in 0..K {
+            for i in 0..K1 {
                 r.eps1[i] = a.re * b.eps1[i] + b.re * a.eps1[i];
             }
         }
         if p & E2 != 0 {
-            for j in 0..K {
+            for j in 0..K2 {
                 r.eps2[j] = a.re * b.eps2[j] + b.re * a.eps2[j];
             }
         }
         let cross = (a.parts & E1 != 0 && b.parts & E2 != 0) || (b.parts & E1 != 0 && a.parts & E2 != 0);
         if p & E12 != 0 || cross {
-            for i in 0..K {
+            for i in 0..K1 {
                 let (a1, b1) = (a.eps1[i], b.eps1[i]);
-                for j in 0..K {
+                for j in 0..K2 {
                     r.eps12[i][j] = a.re * b.eps12[i][j] + b.re * a.eps12[i][j] + a1 * b.eps2[j] + b1 * a.eps2[j];
                 }
             }
@@ -175,18 +175,18 @@ impl<const K: usize> HyperDual<K> {
     fn add_scaled_assign(&mut self, o: &Self, s: f64) {
         self.re += s * o.re;
         if o.parts & E1 != 0 {
-            for i in 0..K {
+            for i in 0..K1 {
                 self.eps1[i] += s * o.eps1[i];
             }
         }
         if o.parts & E2 != 0 {
-            for j in 0..K {
+            for j in 0..K2 {
                 self.eps2[j] += s * o.eps2[j];
             }
         }
         if o.parts & E12 != 0 {
-            for i in 0..K {
-                for j in 0..K {
+            for i in 0..K1 {
+                for j in 0..K2 {
                     self.eps12[i][j] += s * o.eps12[i][j];
                 }
             }
@@ -210,7 +210,7 @@ impl<const K: usize> HyperDual<K> {
     }
 }
 
-impl<const K: usize> fmt::Debug for HyperDual<K> {
+impl<const K1: usize, const K2: usize> fmt::Debug for HyperDual<K1, K2> {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         f.debug_struct("HyperDual")
             .field("re", &self.re)
@@ -221,7 +221,7 @@ impl<const K: usize> fmt::Debug for HyperDual<K> {
     }
 }
 
-impl<const K: usize> fmt::Display for HyperDual<K> {
+impl<const K1: usize, const K2: usize> fmt::Display for HyperDual<K1, K2> {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         write!(f, "{} + {:?}ε1 + {:?}ε2 + {:?}ε1ε2", self.re, self.eps1, self.eps2, self.eps12)
     }
@@ -958,7 +958,7 @@ macro_rules! hyper_dual_impls {
     };
 }
 
-hyper_dual_impls!([const K: usize] HyperDual<K>);
+hyper_dual_impls!([const K1: usize, const K2: usize] HyperDual<K1, K2>);
 hyper_dual_impls!([const K: usize, const P: usize] SymHyperDual<K, P>);
 
 /// A hyper-dual number type the Hessian's passes can run on: ε₁ and ε₂
@@ -974,7 +974,7 @@ pub trait HessianDual: predgait_model::math::Scalar {
     fn eps12(&self, i: usize, j: usize) -> f64;
 }
 
-impl<const K: usize> HessianDual for HyperDual<K> {
+impl<const K1: usize, const K2: usize> HessianDual for HyperDual<K1, K2> {
     #[inline]
     fn seed1(&mut self, i: usize) {
         HyperDual::seed1(self, i)
@@ -1096,6 +1096,34 @@ mod tests {
             for j in 0..3 {
                 close(s.eps12(i, j), g.eps12(i, j), "eps12");
             }
+        }
+    }
+
+    /// Different counts of ε₁ and ε₂ directions (3 and 2) against the
+    /// square type with the same seeds.
+    #[test]
+    fn rectangular_matches_square() {
+        let x0 = [0.7, -0.4, 1.3, 2.1];
+        let mut square = x0.map(Ours::constant);
+        let mut rect = x0.map(HyperDual::<3, 2>::constant);
+        for i in 0..3 {
+            square[i].seed1(i);
+            rect[i].seed1(i);
+        }
+        for (k, &j) in [1, 3].iter().enumerate() {
+            square[j].seed2(k);
+            rect[j].seed2(k);
+        }
+        let (sq, r) = (f(square), f(rect));
+        assert_eq!(r.re, sq.re);
+        for i in 0..3 {
+            assert_eq!(r.eps1(i), sq.eps1(i));
+            for j in 0..2 {
+                assert_eq!(r.eps12(i, j), sq.eps12(i, j), "eps12 ({i}, {j})");
+            }
+        }
+        for j in 0..2 {
+            assert_eq!(r.eps2(j), sq.eps2(j));
         }
     }
 

@@ -31,6 +31,12 @@ type Sd = SymHyperDual<K, { K * (K + 1) / 2 }>;
 /// The most inputs a muscle's Hessian takes in one symmetric pass (more:
 /// chunks of K).
 const MAX_MUSCLE_PASS: usize = 16;
+/// The most inputs of an unbranched run of joints (the pelvis's 6
+/// coordinates) kept in one chunk with symmetric passes; longer runs are
+/// chunked by K. Its blocks with chunks of at most K run on
+/// `HyperDual<12, 8>`: for the pelvis of the 3D models one pass with each
+/// other chunk instead of two.
+const MAX_SKELETON_CHUNK: usize = 12;
 
 /// One hyper-dual pass: the part it evaluates and the two input chunks
 /// seeded (ε₁ on `a`, ε₂ on `b`; `a == b` on diagonal blocks).
@@ -193,7 +199,7 @@ impl GaitNlp {
         // Skeleton: q, q̇ with each other (q̈ below).
         let skel_mask = EvalMask { skeleton: true, muscles: vec![false; nm] };
         let cq = if skeleton_by_subtree {
-            skeleton_chunks(&self.dynamics.model, &l)
+            skeleton_chunks(&self.dynamics.model, &l, if ways.symmetric() { MAX_SKELETON_CHUNK } else { K })
         } else {
             chunks(&(0..nq).map(|i| l.q(i)).chain((0..nq).map(|i| l.qd(i))).collect::<Vec<_>>())
         };
@@ -418,24 +424,23 @@ impl PointContext<'_> {
             .map_init(
                 || {
                     (
-                        (Workspace::<H>::new(&dynamics.model), vec![H::from(0.0); l.n_outputs()], vec![H::from(0.0); l.n_inputs()]),
-                        (Workspace::<D>::new(&dynamics.model), vec![D::from(0.0); l.n_outputs()], vec![D::from(0.0); l.n_inputs()]),
+                        SkeletonBuffers::<H>::default(),
+                        SkeletonBuffers::<D>::default(),
+                        SkeletonBuffers::<HyperDual<MAX_SKELETON_CHUNK, K>>::default(),
+                        SkeletonBuffers::<SymHyperDual<MAX_SKELETON_CHUNK, { MAX_SKELETON_CHUNK * (MAX_SKELETON_CHUNK + 1) / 2 }>>::default(
+                        ),
+                        SkeletonBuffers::<HyperDual<MAX_SKELETON_CHUNK>>::default(),
                         Workspace::<Dual64>::new(&dynamics.model),
                         [vec![Dual64::from(0.0); l.n_outputs()], vec![Dual64::from(0.0); l.n_outputs()]],
                         vec![Dual64::from(0.0); l.n_inputs()],
                     )
                 },
-                |((ws, out, xh), (ws_s, out_s, xh_s), wsd, outd, xd), (c, inp)| {
+                |(b8, s8, b12_8, s12, b12, wsd, outd, xd), (c, inp)| {
                     let lam = &lambda[rows[c]..rows[c] + nc];
                     let cf = obj_factor * b_weights[c % 3] * scale;
                     let mut values = Vec::new();
-                    for (v, &xi) in xh.iter_mut().zip(inp) {
-                        *v = H::from(xi);
-                    }
-                    for (v, &xi) in xh_s.iter_mut().zip(inp) {
-                        *v = D::from(xi);
-                    }
                     let symmetric = hp.ways.symmetric();
+                    let point = PointArgs { dynamics, c, inp, lam, cf, k_met, p_met, c_tp };
                     for b in &hp.blocks {
                         let v = &mut values;
                         match (&b.muscle, hp.ways.direct_muscles) {
@@ -452,10 +457,14 @@ impl PointContext<'_> {
                                     ),
                                 }
                             }
-                            _ if symmetric && b.diagonal => {
-                                push_block(b, &skeleton_block(dynamics, b, inp, xh_s, out_s, ws_s, lam, cf, k_met, p_met, c_tp), v)
-                            }
-                            _ => push_block(b, &skeleton_block(dynamics, b, inp, xh, out, ws, lam, cf, k_met, p_met, c_tp), v),
+                            // The skeleton's blocks on the smallest type that holds their chunks.
+                            _ => match (symmetric && b.diagonal, b.a.len(), b.b.len()) {
+                                (true, ..=K, _) => push_block(b, &s8.phi(&point, b), v),
+                                (true, ..) => push_block(b, &s12.phi(&point, b), v),
+                                (false, ..=K, ..=K) => push_block(b, &b8.phi(&point, b), v),
+                                (false, ..=MAX_SKELETON_CHUNK, ..=K) => push_block(b, &b12_8.phi(&point, b), v),
+                                (false, ..) => push_block(b, &b12.phi(&point, b), v),
+                            },
                         }
                     }
                     // (q_k, q̈_j): ∂/∂q_k of (M(q) λ_dyn)_j = out_dyn_j(q, q̇, λ_dyn) − out_dyn_j(q, q̇, 0)
@@ -546,6 +555,51 @@ impl MuscleBlock<'_> {
     }
 }
 
+/// What a skeleton block's pass needs of its collocation point.
+struct PointArgs<'a> {
+    dynamics: &'a crate::point::PointDynamics,
+    /// The collocation point.
+    c: usize,
+    inp: &'a [f64],
+    lam: &'a [f64],
+    cf: f64,
+    k_met: f64,
+    p_met: i32,
+    c_tp: &'a [f64],
+}
+
+/// A pass's workspace, outputs, inputs, and the point the inputs are of.
+type PassBuffers<H> = (Workspace<H>, Vec<H>, Vec<H>, usize);
+
+/// One hyper-dual type's buffers for skeleton passes, made on first use
+/// and holding the inputs of the point last evaluated.
+struct SkeletonBuffers<H> {
+    buffers: Option<PassBuffers<H>>,
+}
+
+impl<H> Default for SkeletonBuffers<H> {
+    fn default() -> Self {
+        SkeletonBuffers { buffers: None }
+    }
+}
+
+impl<H: HessianDual> SkeletonBuffers<H> {
+    /// Φ of block `b` at the point ([`skeleton_block`]).
+    fn phi(&mut self, p: &PointArgs, b: &Block) -> H {
+        let l = p.dynamics.layout;
+        let (ws, out, xh, at) = self.buffers.get_or_insert_with(|| {
+            (Workspace::<H>::new(&p.dynamics.model), vec![H::from(0.0); l.n_outputs()], vec![H::from(0.0); l.n_inputs()], usize::MAX)
+        });
+        if *at != p.c {
+            for (v, &xi) in xh.iter_mut().zip(p.inp) {
+                *v = H::from(xi);
+            }
+            *at = p.c;
+        }
+        skeleton_block(p.dynamics, b, p.inp, xh, out, ws, p.lam, p.cf, p.k_met, p.p_met, p.c_tp)
+    }
+}
+
 /// Φ of a block of the point's Lagrangian by hyper-duals through the point
 /// function, with the parts of `b.mask` evaluated (the skeleton's blocks;
 /// with `direct_muscles` off, the muscles' too): `xh` holds the point's
@@ -604,12 +658,13 @@ fn skeleton_block<H: HessianDual>(
     phi
 }
 
-/// The skeleton's q, q̇ inputs in chunks of at most K that follow the
-/// tree: each unbranched run of joints (the pelvis; a leg from hip to toes;
-/// the lumbar joint; an arm) is chunked on its own from the root down, q
-/// and q̇ of a coordinate side by side, so that chunks far apart in the tree
-/// share few terms or none ([`crate::point::PointDynamics::skeleton_part`]).
-fn skeleton_chunks(model: &Model, l: &PointLayout) -> Vec<Vec<usize>> {
+/// The skeleton's q, q̇ inputs in chunks that follow the tree: each
+/// unbranched run of joints (the pelvis; a leg from hip to toes; the lumbar
+/// joint; an arm) is one chunk if it has at most `whole` inputs, else
+/// chunked by K on its own from the root down, q and q̇ of a coordinate
+/// side by side, so that chunks far apart in the tree share few terms or
+/// none ([`crate::point::PointDynamics::skeleton_part`]).
+fn skeleton_chunks(model: &Model, l: &PointLayout, whole: usize) -> Vec<Vec<usize>> {
     let nj = model.joints.len();
     let n_children = |b: usize| model.joints.iter().filter(|j| j.parent == b).count();
     // Joints are in tree order (parents first), as the kinematics need.
@@ -624,7 +679,11 @@ fn skeleton_chunks(model: &Model, l: &PointLayout) -> Vec<Vec<usize>> {
     for head in (0..nj).filter(|&j| run[j] == j) {
         let inputs: Vec<usize> =
             (0..nj).filter(|&j| run[j] == head).flat_map(|j| model.joints[j].coordinates.iter().flat_map(|&c| [l.q(c), l.qd(c)])).collect();
-        out.extend(chunks(&inputs));
+        if inputs.len() <= whole {
+            out.push(inputs);
+        } else {
+            out.extend(chunks(&inputs));
+        }
     }
     debug_assert_eq!(out.iter().map(Vec::len).sum::<usize>(), 2 * l.nq, "every q and q̇ in one chunk");
     out

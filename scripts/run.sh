@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the embedded default model (the registry-shipped
 # gait9dof18musc): a predictive simulation of its gait (examples/demo-gait9.toml:
-# half cycle, 25 mesh intervals, PredSim's quasi-random guess, at most 400
+# half cycle, 25 mesh intervals, PredSim's quasi-random guess, at most 2000
 # IPOPT iterations) written to out/demo/ (summary.json, kinematics.mot and
 # kinematics.svg, grf.mot, muscles.sto, settings.toml); then the model itself:
 # printed, evaluated at its default state, its MTU-length surrogates fitted.

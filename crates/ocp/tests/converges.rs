@@ -102,13 +102,16 @@ fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Gues
     assert!(tf > s.final_time_bounds[0] && tf < s.final_time_bounds[1], "duration {tf} at a bound {:?}", s.final_time_bounds);
 }
 
-/// The README demo's problem (`examples/demo-gait9.toml`) on 20 intervals:
-/// half a cycle with left/right symmetry from the quasi-random guess.
+/// The README demo's problem (`examples/demo-gait9.toml`, 25 intervals): half
+/// a cycle with left/right symmetry from the quasi-random guess. (On 20
+/// intervals an AMD EPYC machine found a local optimum with the half cycle at
+/// its upper bound, 0.9 s, and twice the objective: 5264 against 2862 on 25;
+/// the path from this guess depends on the machine's rounding.)
 #[test]
 fn default_model_half_cycle_converges() {
     let model = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
     let s = SimulationSettings {
-        mesh_intervals: 20,
+        mesh_intervals: 25,
         speed: 1.2,
         half_cycle: true,
         final_time_bounds: [0.45, 0.9],

@@ -45,6 +45,27 @@ struct IpoptSettings {
     coarse_options: Vec<(String, Vec<predgait_ipopt::OptionValue>)>,
 }
 
+impl Default for IpoptSettings {
+    /// `predgait simulate`'s defaults (PredSim's tol 1e-4, adaptive mu).
+    fn default() -> Self {
+        IpoptSettings {
+            tol: 1e-4,
+            constr_viol_tol: None,
+            max_iter: 3000,
+            mu_strategy: "adaptive".into(),
+            options: Vec::new(),
+            exact_hessian: false,
+            log: false,
+            carry_inertia_correction: false,
+            predsim_objective_scaling: false,
+            mesh_continuation: Vec::new(),
+            coarse_exact_hessian: Vec::new(),
+            coarse_tol: None,
+            coarse_options: Vec::new(),
+        }
+    }
+}
+
 /// `hessian = "exact" | "limited-memory"` as `exact_hessian`.
 fn hessian_kind(v: &toml::Value, key: &str, file: &str) -> Result<bool, String> {
     match v.as_str() {
@@ -698,21 +719,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     };
     let out = PathBuf::from(args.option("out").ok_or("missing --out DIR")?);
     let mut s = SimulationSettings::default();
-    let mut ip = IpoptSettings {
-        tol: 1e-4,
-        constr_viol_tol: None,
-        max_iter: 3000,
-        mu_strategy: "adaptive".into(),
-        options: Vec::new(),
-        exact_hessian: false,
-        log: false,
-        carry_inertia_correction: false,
-        predsim_objective_scaling: false,
-        mesh_continuation: Vec::new(),
-        coarse_exact_hessian: Vec::new(),
-        coarse_tol: None,
-        coarse_options: Vec::new(),
-    };
+    let mut ip = IpoptSettings::default();
     if let Some(c) = args.option("config") {
         read_config(Path::new(c), &mut s, &mut ip)?;
     }
@@ -1128,8 +1135,38 @@ fn solve_on_mesh(
 
 #[cfg(test)]
 mod tests {
-    use super::select_solution;
+    use super::{read_config, select_solution, settings_toml, IpoptSettings};
+    use predgait_ocp::setup::SimulationSettings;
     use serde_json::json;
+    use std::path::{Path, PathBuf};
+
+    /// Every example configuration reads, and the settings.toml written from
+    /// it (to repeat a run) reads back to the same settings.
+    #[test]
+    fn example_configurations_read_and_round_trip() {
+        let examples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&examples)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        files.sort();
+        assert!(files.len() >= 4, "examples: {files:?}");
+        let dir = std::env::temp_dir().join(format!("predgait-examples-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let model = Path::new("model.osim");
+        for file in &files {
+            let (mut s, mut ip) = (SimulationSettings::default(), IpoptSettings::default());
+            read_config(file, &mut s, &mut ip).unwrap_or_else(|e| panic!("{e}"));
+            let written = settings_toml(&s, &ip, model, "quasi-random");
+            let again = dir.join(file.file_name().unwrap());
+            std::fs::write(&again, &written).unwrap();
+            let (mut s2, mut ip2) = (SimulationSettings::default(), IpoptSettings::default());
+            read_config(&again, &mut s2, &mut ip2).unwrap_or_else(|e| panic!("{} written back: {e}", file.display()));
+            assert_eq!(settings_toml(&s2, &ip2, model, "quasi-random"), written, "{}", file.display());
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn lowest_cost_converged_solution_is_selected() {

@@ -2,7 +2,7 @@
 # Install what predgait needs on a fresh Debian machine (idempotent):
 # a Rust toolchain is expected (cargo); python3 + pip fetch the registry models;
 # IPOPT comes from Debian (coinor-libipopt-dev, libopenblas-dev, pkg-config); slurm-wlm, munge and
-# chromium serve the study tests.
+# chromium serve the study tests; pip's opensim 4.6 the tests against OpenSim itself.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 need_apt=()
@@ -27,4 +27,7 @@ if ! command -v cargo >/dev/null; then
   echo "predgait: cargo (Rust toolchain) is required; install it with rustup" >&2
   exit 1
 fi
+# OpenSim 4.6's Python package: the tests that load predgait's written models in OpenSim itself
+# (they skip without it). ~4 s from PyPI.
+python3 -c "import opensim" >/dev/null 2>&1 || python3 -m pip install -q --disable-pip-version-check opensim==4.6
 "$root/scripts/fetch-models.sh"

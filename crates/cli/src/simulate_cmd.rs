@@ -916,6 +916,16 @@ fn print_outcome(model_path: &Path, summary: &serde_json::Value, out: &Path) {
 
 /// The solution file a `--guess` names: a `.bin` file, or a directory
 /// (an earlier `--out`) holding `solution.bin`.
+/// A coarse-stage setting's value for `stage`: one value for every stage, or
+/// one per stage (the count checked against the stages by `read_config`).
+fn for_stage<T>(values: &[T], stage: usize) -> &T {
+    if values.len() == 1 {
+        &values[0]
+    } else {
+        &values[stage]
+    }
+}
+
 fn solution_file_of(guess: &str) -> Option<PathBuf> {
     let p = Path::new(guess);
     if p.is_dir() {
@@ -956,15 +966,11 @@ fn solve_guess(
     let mut from = guess_arg.to_string();
     let mut stages = Vec::new();
     for (stage, &n) in ip.mesh_continuation.iter().enumerate() {
-        let exact = match ip.coarse_exact_hessian.as_slice() {
-            [] => ip.exact_hessian,
-            [one] => *one,
-            per_stage => per_stage[stage],
-        };
+        let exact = if ip.coarse_exact_hessian.is_empty() { ip.exact_hessian } else { *for_stage(&ip.coarse_exact_hessian, stage) };
         // The coarse stages' own options (this stage's value) replace those
         // of the same name.
         let mut options: Vec<_> = ip.options.iter().filter(|(k, _)| !ip.coarse_options.iter().any(|(c, _)| c == k)).cloned().collect();
-        options.extend(ip.coarse_options.iter().map(|(k, v)| (k.clone(), v[if v.len() > 1 { stage } else { 0 }].clone())));
+        options.extend(ip.coarse_options.iter().map(|(k, v)| (k.clone(), for_stage(v, stage).clone())));
         let coarse_ip = IpoptSettings { exact_hessian: exact, tol: ip.coarse_tol.unwrap_or(ip.tol), options, ..single.clone() };
         let dir = out.join(format!("mesh-{n}"));
         if !quiet {

@@ -9,7 +9,9 @@
 //! (default at most 1000 iterations), with its status; `-- 3d [MAX_ITER]`:
 //! the 3D models (Falisse_et_al_2022, DHondt_et_al_2024_3seg) with
 //! examples/predsim-3d.toml's settings, solved to termination, next to
-//! PredSim's log for Falisse_et_al_2022 (895 iterations, 5630 s).
+//! PredSim's log for Falisse_et_al_2022 (895 iterations, 5630 s);
+//! `-- jacobian`: one Jacobian and Hessian evaluation several ways (table);
+//! `-- hessian [N]`: N Hessians of DHondt's 100 intervals, for a profiler.
 //! Needs ../shared (skips models that are absent).
 use predgait_ocp::setup::{build_with_guess, Guess, SimulationSettings};
 use std::path::Path;
@@ -126,10 +128,39 @@ fn jacobian_table(root: &Path) {
     println!("{table}");
 }
 
+/// `-- hessian [N]`: N exact Hessians of DHondt_et_al_2024_3seg's
+/// 100-interval half cycle (default path, unit multipliers at the
+/// quasi-random guess), each time printed: a target for a profiler
+/// (`RAYON_NUM_THREADS=1 perf record`).
+fn hessian_repeat(root: &Path, n: usize) {
+    let mp = root.join("../shared/models/predsim/DHondt_et_al_2024_3seg.osim");
+    if !mp.exists() {
+        eprintln!("skip: {} absent", mp.display());
+        return;
+    }
+    let m = predgait_model::load_model(&mp).unwrap();
+    let s = SimulationSettings { mesh_intervals: 100, half_cycle: true, speed: 1.33, ..Default::default() };
+    let mut nlp = build_with_guess(m, &s, &Guess::QuasiRandom).unwrap();
+    let x = nlp.guess.clone();
+    let lambda = vec![1.0; nlp.n_constraints()];
+    nlp.enable_exact_hessian_with(true).unwrap();
+    let mut hv = vec![0.0; nlp.hessian_structure().unwrap().len()];
+    for _ in 0..n {
+        let t = std::time::Instant::now();
+        nlp.hessian_values(&x, 1.0, &lambda, &mut hv);
+        println!("Hessian: {:.1} ms ({} entries, sum {:e})", t.elapsed().as_secs_f64() * 1e3, hv.len(), hv.iter().sum::<f64>());
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.first().map(|a| a == "jacobian").unwrap_or(false) {
         jacobian_table(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."));
+        return;
+    }
+    if args.first().map(|a| a == "hessian").unwrap_or(false) {
+        let n = args.get(1).map(|v| v.parse().unwrap()).unwrap_or(5);
+        hessian_repeat(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."), n);
         return;
     }
     let three_d = args.first().map(|a| a == "3d").unwrap_or(false);

@@ -914,8 +914,6 @@ fn print_outcome(model_path: &Path, summary: &serde_json::Value, out: &Path) {
     );
 }
 
-/// The solution file a `--guess` names: a `.bin` file, or a directory
-/// (an earlier `--out`) holding `solution.bin`.
 /// A coarse-stage setting's value for `stage`: one value for every stage, or
 /// one per stage (the count checked against the stages by `read_config`).
 fn for_stage<T>(values: &[T], stage: usize) -> &T {
@@ -926,6 +924,8 @@ fn for_stage<T>(values: &[T], stage: usize) -> &T {
     }
 }
 
+/// The solution file a `--guess` names: a `.bin` file, or a directory
+/// (an earlier `--out`) holding `solution.bin`.
 fn solution_file_of(guess: &str) -> Option<PathBuf> {
     let p = Path::new(guess);
     if p.is_dir() {

@@ -53,9 +53,4 @@ impl Args {
     pub fn option(&self, name: &str) -> Option<&str> {
         self.options.get(name).map(String::as_str)
     }
-
-    /// All values of a repeatable option (empty if absent).
-    pub fn values(&self, name: &str) -> &[String] {
-        self.all_options.get(name).map(Vec::as_slice).unwrap_or(&[])
-    }
 }

@@ -4,7 +4,6 @@
 mod args;
 mod model_cmd;
 mod personalize_cmd;
-mod plot;
 mod simulate_cmd;
 mod stats_cmd;
 mod study_cmd;
@@ -63,7 +62,7 @@ fn run(argv: &[String]) -> Result<(), String> {
         }
         Some("model") => model_cmd::run(&argv[1..]),
         Some("stats") => stats_cmd::run(&argv[1..]),
-        Some("simulate") => simulate_cmd::run(&argv[1..]),
+        Some("simulate") => simulate_cmd::parse(&argv[1..]).and_then(|a| simulate_cmd::run(&a)),
         Some("personalize") => personalize_cmd::run(&argv[1..]),
         Some("study") => study_cmd::run(&argv[1..]),
         Some(other) => Err(format!("unknown command '{other}'\n\n{USAGE}")),

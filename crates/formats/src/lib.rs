@@ -2,3 +2,12 @@
 //! its writer and its readers use. No physics and no solver here: the study
 //! crate reads a solve's `summary.json` through this crate without linking
 //! the optimization crates.
+
+pub mod error;
+pub mod personalization;
+pub mod sim_config;
+pub mod summary;
+
+pub use error::FormatError;
+pub use sim_config::SimConfig;
+pub use summary::Summary;

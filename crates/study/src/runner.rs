@@ -4,6 +4,7 @@
 use crate::executor::Executor;
 use crate::store::{make_record, plan, simulate_args, SolveSpec, Store, PERSONALIZED_MARK, RECORD};
 use crate::study_config::Study;
+use predgait_formats::Summary;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -102,15 +103,16 @@ pub fn ensure_personalized(study: &Study, store: &Store, exec: &dyn Executor, pa
     Ok(target)
 }
 
-fn read_summary(dir: &std::path::Path) -> Result<Value, String> {
+/// The solve's summary.json (predgait-formats' `Summary`, the `simulate` contract) and its
+/// kinematics.mot, or what is missing.
+fn read_summary(dir: &std::path::Path) -> Result<Summary, String> {
     let p = dir.join("summary.json");
-    let text = std::fs::read_to_string(&p).map_err(|e| format!("simulate did not write {}: {e}", p.display()))?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| format!("{}: invalid JSON: {e}", p.display()))?;
-    if !v["converged"].is_boolean() {
-        return Err(format!("{}: 'converged' missing or not true/false", p.display()));
+    if !p.is_file() {
+        return Err(format!("simulate did not write {}", p.display()));
     }
-    if v["converged"] == true && !v["objective"].as_f64().is_some_and(f64::is_finite) {
-        return Err(format!("{}: converged but 'objective' missing or not a finite number", p.display()));
+    let v = Summary::read(&p).map_err(|e| e.to_string())?;
+    if v.converged && !v.objective.is_finite() {
+        return Err(format!("{}: converged but 'objective' is not a finite number", p.display()));
     }
     if !dir.join("kinematics.mot").is_file() {
         return Err(format!("simulate did not write {}", dir.join("kinematics.mot").display()));
@@ -161,7 +163,7 @@ pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpe
     std::fs::write(staged.join(RECORD), serde_json::to_string_pretty(&rec).unwrap()).map_err(|e| e.to_string())?;
     store.commit(&staged, &store.solve_dir(s))?;
     let _ = std::fs::remove_file(store.failed_path(s));
-    Ok(Outcome::Solved { converged: summary["converged"] == true, objective: summary["objective"].as_f64(), seconds })
+    Ok(Outcome::Solved { converged: summary.converged, objective: Some(summary.objective).filter(|x| x.is_finite()), seconds })
 }
 
 /// Totals of a run.

@@ -158,7 +158,14 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
 }
 
 /// The record of a solve: what was run and the simulator's summary.
-pub fn make_record(s: &SolveSpec, guess_label: &str, command: &str, args: &[String], seconds: f64, summary: &Value) -> Value {
+pub fn make_record(
+    s: &SolveSpec,
+    guess_label: &str,
+    command: &str,
+    args: &[String],
+    seconds: f64,
+    summary: &predgait_formats::Summary,
+) -> Value {
     json!({
         "participant": s.participant,
         "model": s.model,
@@ -167,8 +174,8 @@ pub fn make_record(s: &SolveSpec, guess_label: &str, command: &str, args: &[Stri
         "command": command,
         "args": args,
         "wall_seconds": seconds,
-        "converged": summary["converged"],
-        "objective": summary["objective"],
-        "status": summary["status"],
+        "converged": summary.converged,
+        "objective": Some(summary.objective).filter(|x| x.is_finite()),
+        "status": summary.status,
     })
 }

@@ -108,7 +108,7 @@ def simulate(argv):
     summary = {"converged": converged, "status": "Solve_Succeeded" if converged else "Maximum_Iterations_Exceeded",
                "iterations": 10 + k, "objective": objective, "cost_terms": {"stand_in": objective}, "speed": speed,
                "gait_cycle_duration": period, "stride_length": speed * period, "stance_percent": {"r": 60.0, "l": 60.0},
-               "cost_of_transport": 3.0, "solve_seconds": 0.0, "evaluation_seconds": 0.0, "n_variables": 0, "n_constraints": 0}
+               "cost_of_transport": 3.0, "cost_of_transport_muscles": 2.0, "guess": o["guess"], "solve_seconds": 0.0, "evaluation_seconds": 0.0, "n_variables": 0, "n_constraints": 0}
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     log = os.environ.get("STAND_IN_LOG")

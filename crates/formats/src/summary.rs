@@ -1,0 +1,222 @@
+//! summary.json, the outcome of `predgait simulate`: IPOPT's status, the
+//! objective and its terms, the gait's figures, timings, and — for a run of
+//! several guesses or a mesh continuation — the outcome of each. Written by
+//! predgait-sim, read by the study (and by any solver standing in for
+//! `predgait simulate` in a study, which writes the same fields).
+//!
+//! A number that is not finite (a NaN objective) is written as `null` and
+//! read back as NaN.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// IPOPT ended with "Optimal Solution Found" (or an acceptable point).
+    pub converged: bool,
+    /// IPOPT's status.
+    pub status: String,
+    pub iterations: i64,
+    #[serde(with = "nullable")]
+    pub objective: f64,
+    /// Each cost term's contribution to the objective.
+    #[serde(default)]
+    pub cost_terms: BTreeMap<String, f64>,
+    /// m/s.
+    pub speed: f64,
+    /// One full gait cycle (s), also for a half-cycle problem.
+    #[serde(with = "nullable")]
+    pub gait_cycle_duration: f64,
+    /// m.
+    #[serde(with = "nullable")]
+    pub stride_length: f64,
+    /// Stance as % of the cycle per side (vertical GRF above 20 N).
+    pub stance_percent: Sides,
+    /// J/(kg·m), basal rate included.
+    #[serde(with = "nullable")]
+    pub cost_of_transport: f64,
+    /// J/(kg·m), muscles only.
+    #[serde(default = "nan", with = "nullable")]
+    pub cost_of_transport_muscles: f64,
+    pub solve_seconds: f64,
+    #[serde(default)]
+    pub evaluation_seconds: f64,
+    pub n_variables: usize,
+    pub n_constraints: usize,
+    /// The guess as given (quasi-random, a motion file, an earlier solution).
+    #[serde(default)]
+    pub guess: String,
+    /// The factor on the objective handed to IPOPT.
+    #[serde(default = "one")]
+    pub objective_scaling: f64,
+    /// Not converged: where the Lagrangian's gradient is largest.
+    #[serde(default)]
+    pub largest_dual_residuals: Vec<DualResidual>,
+    /// The coarse stages solved first (mesh continuation), in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub mesh_continuation: Vec<StageOutcome>,
+    /// The stages' and this solve's seconds together.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub total_solve_seconds: Option<f64>,
+    /// Several guesses: the one whose solution this is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selected_guess: Option<String>,
+    /// Several guesses: each one's outcome.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub guesses: Vec<GuessOutcome>,
+}
+
+/// Right and left.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sides {
+    pub r: f64,
+    pub l: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DualResidual {
+    pub variable: String,
+    pub residual: f64,
+}
+
+/// A coarse stage of a mesh continuation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StageOutcome {
+    pub mesh_intervals: usize,
+    pub folder: String,
+    pub status: String,
+    pub iterations: i64,
+    pub solve_seconds: f64,
+}
+
+/// One guess of a run of several.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GuessOutcome {
+    pub guess: String,
+    pub folder: String,
+    pub converged: bool,
+    pub status: String,
+    #[serde(with = "nullable")]
+    pub objective: f64,
+    pub iterations: i64,
+}
+
+impl Summary {
+    /// Read `path` (a summary.json).
+    pub fn read(path: &Path) -> Result<Summary, crate::FormatError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| crate::FormatError::new(&file, "", e.to_string()))?;
+        serde_json::from_str(&text).map_err(|e| crate::FormatError::json(&file, e))
+    }
+
+    /// Write `path` (pretty-printed JSON).
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        std::fs::write(path, serde_json::to_string_pretty(self).expect("a summary is JSON-representable"))
+    }
+
+    /// The seed's rule among several solves: the converged one with the
+    /// lowest objective; if none converged, the lowest objective of all.
+    /// None for an empty list.
+    pub fn select<'a>(summaries: impl IntoIterator<Item = &'a Summary>) -> Option<usize> {
+        let all: Vec<&Summary> = summaries.into_iter().collect();
+        let any_converged = all.iter().any(|s| s.converged);
+        let cost = |s: &Summary| if s.objective.is_nan() { f64::INFINITY } else { s.objective };
+        (0..all.len()).filter(|&i| !any_converged || all[i].converged).min_by(|&a, &b| cost(all[a]).total_cmp(&cost(all[b])))
+    }
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// f64 as a JSON number, or `null` where it is not finite.
+mod nullable {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(converged: bool, objective: f64) -> Summary {
+        Summary {
+            converged,
+            status: "Solve_Succeeded".into(),
+            iterations: 10,
+            objective,
+            cost_terms: BTreeMap::from([("metabolic_energy".to_string(), 1.5)]),
+            speed: 1.2,
+            gait_cycle_duration: 1.1,
+            stride_length: 1.32,
+            stance_percent: Sides { r: 60.0, l: 61.0 },
+            cost_of_transport: 3.2,
+            cost_of_transport_muscles: 2.1,
+            solve_seconds: 5.0,
+            evaluation_seconds: 1.0,
+            n_variables: 100,
+            n_constraints: 90,
+            guess: "quasi-random".into(),
+            objective_scaling: 1.0,
+            largest_dual_residuals: Vec::new(),
+            mesh_continuation: Vec::new(),
+            total_solve_seconds: None,
+            selected_guess: None,
+            guesses: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn lowest_cost_converged_solution_is_selected() {
+        let s = [summary(true, 3.0), summary(false, 1.0), summary(true, 2.0)];
+        assert_eq!(Summary::select(&s), Some(2));
+        let s = [summary(true, 3.0), summary(false, 1.0)];
+        assert_eq!(Summary::select(&s), Some(0));
+        let s = [summary(false, 3.0), summary(false, 1.0)];
+        assert_eq!(Summary::select(&s), Some(1));
+        let s = [summary(false, f64::NAN), summary(false, 7.0)];
+        assert_eq!(Summary::select(&s), Some(1));
+        assert_eq!(Summary::select(&[]), None);
+    }
+
+    #[test]
+    fn a_nan_objective_is_written_as_null_and_read_back_as_nan() {
+        let text = serde_json::to_string(&summary(false, f64::NAN)).unwrap();
+        assert!(text.contains("\"objective\":null"), "{text}");
+        let back: Summary = serde_json::from_str(&text).unwrap();
+        assert!(back.objective.is_nan());
+        let mut s = summary(true, 2.5);
+        s.guesses.push(GuessOutcome {
+            guess: "a.mot".into(),
+            folder: "out/guess-1".into(),
+            converged: true,
+            status: "Solve_Succeeded".into(),
+            objective: 2.5,
+            iterations: 3,
+        });
+        let back: Summary = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn a_summary_without_its_required_fields_is_refused() {
+        let e = serde_json::from_str::<Summary>("{\"converged\": true}").unwrap_err().to_string();
+        assert!(e.contains("missing field"), "{e}");
+    }
+}

@@ -1,0 +1,180 @@
+//! One IPOPT solve of the problem on one mesh, from one guess, with every
+//! output file written: summary.json, kinematics.mot, kinematics.svg,
+//! grf.mot, muscles.sto, settings.toml and solution.bin (the primal–dual
+//! point to continue from).
+
+use crate::config::settings_toml;
+use crate::error::SimError;
+use crate::job::Job;
+use crate::progress::Progress;
+use predgait_formats::summary::{DualResidual, Sides};
+use predgait_formats::Summary;
+use predgait_ipopt::OptionValue;
+use predgait_ocp::results::{cost_of_transport, cost_terms, stance_percent, trajectories, write_trajectories};
+use predgait_ocp::setup::{build_with_guess, Guess};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The solution file a guess names: a `.bin` file, or a folder (an earlier
+/// run's output) holding `solution.bin`.
+pub fn solution_file_of(guess: &str) -> Option<PathBuf> {
+    let p = Path::new(guess);
+    if p.is_dir() {
+        return Some(p.join("solution.bin"));
+    }
+    (p.extension().and_then(|e| e.to_str()) == Some("bin")).then(|| p.to_path_buf())
+}
+
+/// The guess a `--guess` value names: "quasi-random", an earlier solution
+/// (its variables and multipliers are read when the problem is built), or a
+/// motion file (.mot/.sto).
+pub fn load_guess(guess: &str) -> Result<Guess, SimError> {
+    if guess == "quasi-random" || solution_file_of(guess).is_some() {
+        Ok(Guess::QuasiRandom)
+    } else {
+        let motion = predgait_osim::read_storage(Path::new(guess)).map_err(|e| SimError::Problem(e.to_string()))?;
+        Ok(Guess::Motion(motion, guess.to_string()))
+    }
+}
+
+/// Solve `job` on its settings' mesh (its coarse stages ignored) and write
+/// every output into `job.out`.
+pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Result<Summary, SimError> {
+    let (s, ip, out, quiet) = (job.settings, job.solve, job.out, job.quiet);
+    let note = |line: &str| {
+        if !quiet {
+            progress.note(line)
+        }
+    };
+    let model = predgait_model::load_model(job.model).map_err(SimError::Problem)?;
+    let mass = model.mass();
+    let settings_file = out.join("settings.toml");
+    std::fs::write(&settings_file, settings_toml(s, ip, job.model, job.guess)).map_err(|e| SimError::io(&settings_file, e))?;
+    let t0 = Instant::now();
+    let mut nlp = build_with_guess(model, s, guess).map_err(SimError::Problem)?;
+    // A previous solution: its variables and multipliers (IPOPT warm start).
+    let warm = match solution_file_of(job.guess) {
+        Some(file) => {
+            let sol = predgait_ocp::solution_file::read(&file, &nlp).map_err(SimError::Problem)?;
+            if let Some(n_old) = sol.interpolated_from {
+                note(&format!("{}: solution on {n_old} intervals, interpolated onto {}", file.display(), s.mesh_intervals));
+            }
+            nlp.guess = sol.x.clone();
+            Some(sol)
+        }
+        None => None,
+    };
+    if ip.exact_hessian {
+        nlp.enable_exact_hessian().map_err(|e| SimError::Problem(format!("ipopt.hessian = \"exact\": {e}")))?;
+    }
+    note(&format!(
+        "{} variables, {} constraints ({} mesh intervals, Radau 3); setup {:.1} s",
+        nlp.n_variables(),
+        nlp.n_constraints(),
+        s.mesh_intervals,
+        t0.elapsed().as_secs_f64()
+    ));
+    note(" iter      objective     inf_pr     inf_du   time");
+    let mut opts = predgait_ipopt::SolverOptions {
+        tol: ip.tol,
+        max_iter: ip.max_iter,
+        mu_strategy: ip.mu_strategy.clone(),
+        carry_inertia_correction: ip.carry_inertia_correction,
+        ..Default::default()
+    };
+    if let Some(t) = ip.constr_viol_tol {
+        opts.extra.push(("constr_viol_tol".into(), OptionValue::Num(t)));
+    }
+    let own = |k: &str| ip.options.iter().any(|(o, _)| o == k);
+    // The factor handed to IPOPT on top of its own gradient-based scaling.
+    let mut objective_scaling = 1.0;
+    if ip.predsim_objective_scaling && !own("obj_scaling_factor") {
+        // Continuing a solution: the factor its solve had, rescaled on
+        // another mesh (the gradient's entries scale with the interval length).
+        objective_scaling = match &warm {
+            Some(sol) => sol.objective_scaling * sol.interpolated_from.map_or(1.0, |n| n as f64 / s.mesh_intervals as f64),
+            None => {
+                let start = nlp.guess.clone();
+                predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start)
+            }
+        };
+        note(&format!("objective scaling (PredSim's form): {objective_scaling:.4e}"));
+        opts.extra.push(("obj_scaling_factor".into(), OptionValue::Num(objective_scaling)));
+    }
+    if let Some(w) = &warm {
+        let interpolated = w.interpolated_from.is_some();
+        opts.extra.extend(predgait_ocp::solve::warm_start_options(interpolated).into_iter().filter(|(k, _)| !own(k)));
+    }
+    opts.extra.extend(ip.options.iter().cloned());
+    if ip.log {
+        opts.output_file = Some(predgait_ipopt::OutputFile { path: out.join("ipopt.log"), print_level: 5 });
+    }
+    let start = nlp.guess.clone();
+    let (r, multipliers) = predgait_ocp::solve::solve_from(&mut nlp, start, warm.as_ref().map(|w| &w.multipliers), &opts, |it| {
+        if it.iter % 10 == 0 {
+            // IPOPT reports the iteration that enters restoration twice; `r` marks it as IPOPT does.
+            let r = if it.restoration { "r" } else { " " };
+            note(&format!("{:5}{r}{:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed));
+        }
+        true
+    })
+    .map_err(SimError::Solver)?;
+    // Interrupted: keep the best iterate seen.
+    let x = if r.status.is_success() { r.x.clone() } else { r.best_x.clone().or(r.last_iterate.clone()).unwrap_or(r.x.clone()) };
+    // IPOPT's final primal–dual point (also when stopped), to continue from.
+    let solution = predgait_ocp::solution_file::Solution { x: r.x.clone(), multipliers, objective_scaling, interpolated_from: None };
+    predgait_ocp::solution_file::write(&out.join("solution.bin"), &nlp, &solution).map_err(SimError::Problem)?;
+    let tr = trajectories(&nlp, &x);
+    write_trajectories(&nlp, &tr, out).map_err(|e| SimError::io(out, e))?;
+    let model = &nlp.dynamics.model;
+    let curves: Vec<(String, Vec<f64>)> = model
+        .coordinates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.motion_type == predgait_osim::MotionType::Rotational && !c.locked)
+        .map(|(i, c)| (c.name.clone(), tr.q.iter().map(|q| q[i].to_degrees()).collect()))
+        .collect();
+    let title = format!("{}: predicted joint angles at {} m/s", job.model.display(), s.speed);
+    let svg = out.join("kinematics.svg");
+    std::fs::write(&svg, crate::plot::joint_angles_svg(&title, &curves)).map_err(|e| SimError::io(&svg, e))?;
+    // One full gait cycle (a half-cycle solution is mirrored in `tr`).
+    let tf = tr.time[tr.time.len() - 1];
+    let distance = s.speed * tf;
+    let stance = stance_percent(&tr, 20.0);
+    let basal = predgait_model::metabolics::basal_rate(&nlp.dynamics.muscles.metabolics, mass);
+    // Not converged: say where the Lagrangian is not stationary.
+    let residuals = if r.status.is_success() { Vec::new() } else { predgait_ocp::solve::largest_dual_residuals(&mut nlp, &r, 8) };
+    if !residuals.is_empty() {
+        note("largest dual-infeasibility entries at the final point:");
+        for (v, g) in &residuals {
+            note(&format!("  {g:12.4e}  {v}"));
+        }
+    }
+    let summary = Summary {
+        converged: r.status.is_success(),
+        status: r.status.to_string(),
+        iterations: i64::from(r.iterations),
+        objective: nlp.objective(&x),
+        cost_terms: cost_terms(&nlp, &x).into_iter().map(|(k, v)| (k, v.as_f64().unwrap_or(f64::NAN))).collect(),
+        speed: s.speed,
+        gait_cycle_duration: tf,
+        stride_length: distance,
+        stance_percent: Sides { r: stance[0], l: stance[1] },
+        cost_of_transport: cost_of_transport(&tr, mass, distance, basal),
+        cost_of_transport_muscles: cost_of_transport(&tr, mass, distance, 0.0),
+        solve_seconds: r.seconds,
+        evaluation_seconds: r.eval_seconds,
+        n_variables: nlp.n_variables(),
+        n_constraints: nlp.n_constraints(),
+        guess: job.guess.to_string(),
+        objective_scaling,
+        largest_dual_residuals: residuals.into_iter().map(|(variable, residual)| DualResidual { variable, residual }).collect(),
+        mesh_continuation: Vec::new(),
+        total_solve_seconds: None,
+        selected_guess: None,
+        guesses: Vec::new(),
+    };
+    let file = out.join("summary.json");
+    summary.write(&file).map_err(|e| SimError::io(&file, e))?;
+    Ok(summary)
+}

@@ -1,0 +1,168 @@
+//! The solve strategy around single solves: several guesses (the seed's
+//! rule: the lowest-cost converged solution is kept) and mesh continuation
+//! (coarser meshes first, each from the previous solution).
+
+use crate::error::SimError;
+use crate::executor::Executor;
+use crate::job::Job;
+use crate::mesh_solve::{load_guess, solve_on_mesh};
+use crate::personalization::PersonalizationChoice;
+use crate::progress::Progress;
+use crate::solve_settings::SolveSettings;
+use predgait_formats::summary::{GuessOutcome, StageOutcome};
+use predgait_formats::Summary;
+use predgait_ocp::setup::{Guess, SimulationSettings};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// A predictive simulation: a model, its settings, one or several guesses,
+/// an output folder.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    pub model: PathBuf,
+    /// The problem's settings, the personalization already applied.
+    pub settings: SimulationSettings,
+    pub solve: SolveSettings,
+    /// "quasi-random", motion files, earlier solutions; at least one.
+    pub guesses: Vec<String>,
+    pub out: PathBuf,
+    /// Several guesses: how many are solved at a time.
+    pub jobs: usize,
+    pub personalization: Option<PersonalizationChoice>,
+    pub quiet: bool,
+}
+
+/// The files of the selected guess's solve that become the run's results.
+const RESULT_FILES: [&str; 6] = ["kinematics.mot", "grf.mot", "muscles.sto", "settings.toml", "kinematics.svg", "solution.bin"];
+
+impl Simulation {
+    /// The folder of guess `i` (0-based) of several.
+    pub fn guess_dir(&self, i: usize) -> PathBuf {
+        self.out.join(format!("guess-{}", i + 1))
+    }
+
+    /// Solve: one guess here (its coarse stages by `exec`), several each by
+    /// `exec` into `out/guess-K/` (`jobs` at a time), the selected solve's
+    /// files copied into `out`. Returns the summary written to
+    /// `out/summary.json`.
+    pub fn run(&self, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
+        if self.guesses.is_empty() {
+            return Err(SimError::Problem("no initial guess given".into()));
+        }
+        // Every guess file is read before any solve starts.
+        for g in &self.guesses {
+            load_guess(g)?;
+        }
+        std::fs::create_dir_all(&self.out).map_err(|e| SimError::io(&self.out, e))?;
+        fn job<'a>(sim: &'a Simulation, i: usize, out: &'a Path) -> Job<'a> {
+            Job {
+                model: &sim.model,
+                settings: &sim.settings,
+                solve: &sim.solve,
+                guess: &sim.guesses[i],
+                out,
+                personalization: sim.personalization.as_ref(),
+                quiet: sim.quiet,
+            }
+        }
+        if self.guesses.len() == 1 {
+            return solve_guess(&job(self, 0, &self.out), exec, progress);
+        }
+        let dirs: Vec<PathBuf> = (0..self.guesses.len()).map(|i| self.guess_dir(i)).collect();
+        let next = AtomicUsize::new(0);
+        let results: Vec<Mutex<Option<Result<Summary, SimError>>>> = (0..self.guesses.len()).map(|_| Mutex::new(None)).collect();
+        std::thread::scope(|scope| {
+            for _ in 0..self.jobs.max(1) {
+                scope.spawn(|| loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    if i >= self.guesses.len() {
+                        break;
+                    }
+                    let r = exec.solve(&job(self, i, &dirs[i]), &format!("[guess {}] ", i + 1), progress);
+                    *results[i].lock().expect("no solve panicked") = Some(r);
+                });
+            }
+        });
+        let mut summaries = Vec::new();
+        for (i, r) in results.into_iter().enumerate() {
+            let wrap = |source: SimError| SimError::Guess { index: i + 1, guess: self.guesses[i].clone(), source: Box::new(source) };
+            match r.into_inner().expect("no solve panicked") {
+                Some(Ok(v)) => summaries.push(v),
+                Some(Err(e)) => return Err(wrap(e)),
+                None => return Err(wrap(SimError::Problem("not solved".into()))),
+            }
+        }
+        let best = Summary::select(&summaries).expect("at least one guess");
+        for f in RESULT_FILES {
+            let (src, dst) = (dirs[best].join(f), self.out.join(f));
+            if src.exists() {
+                std::fs::copy(&src, &dst).map_err(|e| SimError::io(&dst, e))?;
+            }
+        }
+        let mut summary = summaries[best].clone();
+        summary.selected_guess = Some(self.guesses[best].clone());
+        summary.guesses = summaries
+            .iter()
+            .zip(&self.guesses)
+            .zip(&dirs)
+            .map(|((v, g), d)| GuessOutcome {
+                guess: g.clone(),
+                folder: d.display().to_string(),
+                converged: v.converged,
+                status: v.status.clone(),
+                objective: v.objective,
+                iterations: v.iterations,
+            })
+            .collect();
+        let file = self.out.join("summary.json");
+        summary.write(&file).map_err(|e| SimError::io(&file, e))?;
+        Ok(summary)
+    }
+}
+
+/// Solve one guess: on the coarser meshes of its mesh continuation first
+/// (each stage by `exec` into `out/mesh-N/`, each from the previous
+/// solution, the first from the guess), then here on the problem's mesh from
+/// the last of them; the summary lists the stages and their total time.
+pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
+    let guess = load_guess(job.guess)?;
+    let ip = job.solve;
+    if ip.mesh_continuation.is_empty() {
+        return solve_on_mesh(job, &guess, progress);
+    }
+    let fine = ip.fine_stage();
+    let mut from = job.guess.to_string();
+    let mut stages = Vec::new();
+    for (stage, &n) in ip.mesh_continuation.iter().enumerate() {
+        let coarse_ip = ip.coarse_stage(stage);
+        let coarse = SimulationSettings { mesh_intervals: n, ..job.settings.clone() };
+        let dir = job.out.join(format!("mesh-{n}"));
+        if !job.quiet {
+            progress.note(&format!("mesh continuation: {n} intervals into {}", dir.display()));
+        }
+        let v = exec.solve(&job.with(&coarse, &coarse_ip, &from, &dir), &format!("[mesh {n}] "), progress)?;
+        stages.push(StageOutcome {
+            mesh_intervals: n,
+            folder: dir.display().to_string(),
+            status: v.status,
+            iterations: v.iterations,
+            solve_seconds: v.solve_seconds,
+        });
+        from = dir.display().to_string();
+    }
+    if !job.quiet {
+        progress.note(&format!("mesh continuation: {} intervals from {from}", job.settings.mesh_intervals));
+    }
+    let mut summary = solve_on_mesh(&job.with(job.settings, &fine, &from, job.out), &Guess::QuasiRandom, progress)?;
+    summary.total_solve_seconds = Some(stages.iter().map(|s| s.solve_seconds).sum::<f64>() + summary.solve_seconds);
+    summary.guess = job.guess.to_string();
+    summary.mesh_continuation = stages;
+    // The settings that repeat the whole run, stages included.
+    let settings = job.out.join("settings.toml");
+    std::fs::write(&settings, crate::config::settings_toml(job.settings, ip, job.model, job.guess))
+        .map_err(|e| SimError::io(&settings, e))?;
+    let file = job.out.join("summary.json");
+    summary.write(&file).map_err(|e| SimError::io(&file, e))?;
+    Ok(summary)
+}

@@ -1,0 +1,91 @@
+//! How a predictive simulation is solved: IPOPT's settings, the Hessian, the
+//! objective's scaling and the mesh continuation's coarse stages.
+
+use predgait_ipopt::OptionValue;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveSettings {
+    pub tol: f64,
+    /// IPOPT's constr_viol_tol (its default 1e-4; PredSim sets 1e-6).
+    pub constr_viol_tol: Option<f64>,
+    pub max_iter: i32,
+    pub mu_strategy: String,
+    /// Any other IPOPT option by name, set after predgait's own.
+    pub options: Vec<(String, OptionValue)>,
+    /// Exact Hessian of the Lagrangian (true) or IPOPT's limited-memory
+    /// approximation (false, as PredSim).
+    pub exact_hessian: bool,
+    /// IPOPT's own log (print level 5) to DIR/ipopt.log.
+    pub log: bool,
+    /// With the exact Hessian, start each iteration's inertia correction
+    /// from the previous one (`SolverOptions::carry_inertia_correction`).
+    pub carry_inertia_correction: bool,
+    /// Scale the objective as IPOPT's gradient-based scaling would scale
+    /// PredSim's form of it ([`predgait_ocp::solve::predsim_objective_scaling`])
+    /// instead of leaving IPOPT to scale predgait's form.
+    pub predsim_objective_scaling: bool,
+    /// Coarser meshes solved first, each from the previous solution (the
+    /// first from the guess), the problem's mesh last from the finest.
+    pub mesh_continuation: Vec<usize>,
+    /// The coarse stages' Hessian: one for all, or one per stage (empty: as
+    /// `exact_hessian`).
+    pub coarse_exact_hessian: Vec<bool>,
+    /// The coarse stages' tolerance (None: `tol`).
+    pub coarse_tol: Option<f64>,
+    /// IPOPT options of the coarse stages only, over `options`: one value
+    /// for every stage, or one per stage.
+    pub coarse_options: Vec<(String, Vec<OptionValue>)>,
+}
+
+impl Default for SolveSettings {
+    /// PredSim's: tol 1e-4, adaptive mu, limited-memory Hessian, one mesh.
+    fn default() -> Self {
+        SolveSettings {
+            tol: 1e-4,
+            constr_viol_tol: None,
+            max_iter: 3000,
+            mu_strategy: "adaptive".into(),
+            options: Vec::new(),
+            exact_hessian: false,
+            log: false,
+            carry_inertia_correction: false,
+            predsim_objective_scaling: false,
+            mesh_continuation: Vec::new(),
+            coarse_exact_hessian: Vec::new(),
+            coarse_tol: None,
+            coarse_options: Vec::new(),
+        }
+    }
+}
+
+impl SolveSettings {
+    /// The settings of the problem's own mesh: no coarse stages.
+    pub fn fine_stage(&self) -> SolveSettings {
+        SolveSettings {
+            mesh_continuation: Vec::new(),
+            coarse_exact_hessian: Vec::new(),
+            coarse_tol: None,
+            coarse_options: Vec::new(),
+            ..self.clone()
+        }
+    }
+
+    /// The settings of coarse stage `stage` (0 = the first): its Hessian,
+    /// tolerance and options (its own replace those of the same name).
+    pub fn coarse_stage(&self, stage: usize) -> SolveSettings {
+        let exact = if self.coarse_exact_hessian.is_empty() { self.exact_hessian } else { *for_stage(&self.coarse_exact_hessian, stage) };
+        let mut options: Vec<_> = self.options.iter().filter(|(k, _)| !self.coarse_options.iter().any(|(c, _)| c == k)).cloned().collect();
+        options.extend(self.coarse_options.iter().map(|(k, v)| (k.clone(), for_stage(v, stage).clone())));
+        SolveSettings { exact_hessian: exact, tol: self.coarse_tol.unwrap_or(self.tol), options, ..self.fine_stage() }
+    }
+}
+
+/// One value for every stage, or one per stage (the count is checked where
+/// the settings are read).
+fn for_stage<T>(values: &[T], stage: usize) -> &T {
+    if values.len() == 1 {
+        &values[0]
+    } else {
+        &values[stage]
+    }
+}

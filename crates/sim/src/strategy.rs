@@ -1,0 +1,111 @@
+//! Named solve strategies: the IPOPT settings that a class of problems
+//! needs, kept in code so that a SIM.toml names a strategy and holds the
+//! model's physics. A config refines a strategy key by key (`[ipopt]` keys,
+//! `[ipopt.options]` and `[ipopt.mesh_continuation_options]` replace the
+//! strategy's value of the same name). The measurements behind each choice
+//! are in docs/benchmarks.md.
+
+use crate::solve_settings::SolveSettings;
+use predgait_formats::sim_config::StrategyName;
+use predgait_ipopt::OptionValue;
+
+/// A strategy: the settings it changes from [`SolveSettings::default`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Strategy {
+    pub name: StrategyName,
+    pub exact_hessian: bool,
+    pub predsim_objective_scaling: bool,
+    pub carry_inertia_correction: bool,
+    pub mesh_continuation: Vec<usize>,
+    pub coarse_exact_hessian: Vec<bool>,
+    /// The problem's mesh's options.
+    pub options: Vec<(String, OptionValue)>,
+    /// The coarse stages' options (over `options`).
+    pub coarse_options: Vec<(String, OptionValue)>,
+}
+
+impl Strategy {
+    pub fn named(name: StrategyName) -> Strategy {
+        match name {
+            StrategyName::Predsim => Strategy::predsim(),
+            StrategyName::ThreeD => Strategy::three_d(),
+        }
+    }
+
+    /// PredSim's own: IPOPT's limited-memory Hessian on the problem's mesh,
+    /// IPOPT's gradient-based scaling, its default options (the 2D models).
+    pub fn predsim() -> Strategy {
+        Strategy {
+            name: StrategyName::Predsim,
+            exact_hessian: false,
+            predsim_objective_scaling: false,
+            carry_inertia_correction: false,
+            mesh_continuation: Vec::new(),
+            coarse_exact_hessian: Vec::new(),
+            options: Vec::new(),
+            coarse_options: Vec::new(),
+        }
+    }
+
+    /// The 3D models' (31 coordinates, 92 muscles): a 10-interval stage with
+    /// the limited-memory Hessian from the guess, stopped once its objective
+    /// settles, then the problem's mesh with predgait's exact Hessian from
+    /// that solution.
+    ///
+    /// - The objective is scaled as IPOPT would scale PredSim's form of it
+    ///   (distance and duration as variables, ~1/300 at PredSim's guesses);
+    ///   predgait's form otherwise keeps tol 1e-4 that much stricter.
+    /// - Each iteration's inertia correction starts from the last one that
+    ///   worked (`carry_inertia_correction`).
+    /// - Fine stage: no MUMPS scaling; the adaptive mu falls back to its
+    ///   monotone mode on IPOPT's KKT-error test; the KKT systems carry a
+    ///   fixed constraint regularization −δ_c·I, δ_c = 1e-5, in every
+    ///   iteration (IPOPT's `perturb_always_cd`), which spares MUMPS most of
+    ///   the delayed pivots the equality constraints' zero diagonal causes.
+    /// - Coarse stage: IPOPT's own regularization and filter, the probing mu
+    ///   oracle (Mehrotra's affine-scaling step), 2 limited-memory updates,
+    ///   and an early stop at IPOPT's "acceptable" level once the objective
+    ///   changes by less than 1e-4 over 10 iterations.
+    pub fn three_d() -> Strategy {
+        let s = |v: &str| OptionValue::Str(v.into());
+        Strategy {
+            name: StrategyName::ThreeD,
+            exact_hessian: true,
+            predsim_objective_scaling: true,
+            carry_inertia_correction: true,
+            mesh_continuation: vec![10],
+            coarse_exact_hessian: vec![false],
+            options: vec![
+                ("adaptive_mu_globalization".into(), s("kkt-error")),
+                ("jacobian_regularization_exponent".into(), OptionValue::Num(0.0)),
+                ("jacobian_regularization_value".into(), OptionValue::Num(1e-5)),
+                ("mumps_scaling".into(), OptionValue::Int(0)),
+                ("perturb_always_cd".into(), s("yes")),
+            ],
+            coarse_options: vec![
+                ("acceptable_compl_inf_tol".into(), OptionValue::Num(1e-2)),
+                ("acceptable_constr_viol_tol".into(), OptionValue::Num(1e-3)),
+                ("acceptable_iter".into(), OptionValue::Int(10)),
+                ("acceptable_obj_change_tol".into(), OptionValue::Num(1e-4)),
+                ("acceptable_tol".into(), OptionValue::Num(1.0)),
+                ("adaptive_mu_globalization".into(), s("obj-constr-filter")),
+                ("jacobian_regularization_exponent".into(), OptionValue::Num(0.25)),
+                ("jacobian_regularization_value".into(), OptionValue::Num(1e-8)),
+                ("limited_memory_max_history".into(), OptionValue::Int(2)),
+                ("mu_oracle".into(), s("probing")),
+                ("perturb_always_cd".into(), s("no")),
+            ],
+        }
+    }
+
+    /// Set this strategy's values on `ip`.
+    pub fn apply(&self, ip: &mut SolveSettings) {
+        ip.exact_hessian = self.exact_hessian;
+        ip.predsim_objective_scaling = self.predsim_objective_scaling;
+        ip.carry_inertia_correction = self.carry_inertia_correction;
+        ip.mesh_continuation = self.mesh_continuation.clone();
+        ip.coarse_exact_hessian = self.coarse_exact_hessian.clone();
+        ip.options = self.options.clone();
+        ip.coarse_options = self.coarse_options.iter().map(|(k, v)| (k.clone(), vec![v.clone()])).collect();
+    }
+}

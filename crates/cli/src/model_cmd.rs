@@ -1,6 +1,5 @@
 //! `predgait model …`: inspect a model, evaluate it at a state, fit surrogates.
 
-use crate::args::Args;
 use predgait_model::dynamics::{inverse_dynamics, DynamicsData};
 use predgait_model::force_elements::ForceElements;
 use predgait_model::kinematics::{forward_kinematics, KinematicsData, Stage};
@@ -10,13 +9,97 @@ use predgait_model::Model;
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
 
-pub fn run(argv: &[String]) -> Result<(), String> {
-    match argv.first().map(String::as_str) {
-        Some("inspect") => inspect(&Args::parse(&argv[1..], &[], &["json"])?),
-        Some("eval") => eval(&Args::parse(&argv[1..], &["state", "limit-torques"], &["json"])?),
-        Some("surrogates") => surrogates(&Args::parse(&argv[1..], &["tolerance", "samples", "range"], &["json"])?),
-        Some(other) => Err(format!("unknown model command '{other}' (inspect, eval, surrogates)")),
-        None => Err("missing model command (inspect, eval, surrogates)".into()),
+#[derive(clap::Subcommand, Debug)]
+pub enum ModelCommand {
+    /// Bodies, joints, coordinates, muscles and forces of a model
+    Inspect(InspectArgs),
+    /// Inverse dynamics, muscle geometry and physics, contact and passive forces at a state
+    Eval(EvalArgs),
+    /// Fit polynomial surrogates of the muscle paths and report their validation error
+    Surrogates(SurrogatesArgs),
+}
+
+/// The model argument all `model` commands share.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ModelArg {
+    /// The OpenSim model (default: models/registry/gait9dof18musc.osim, or $PREDGAIT_DEFAULT_MODEL)
+    #[arg(value_name = "MODEL.osim")]
+    pub model: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct InspectArgs {
+    #[command(flatten)]
+    pub model: ModelArg,
+    /// Print JSON (the CLI contract) instead of a table
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Passive limit torques added to the model's forces.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitTorques {
+    /// PredSim's exponential limit torques (damping 0.1 N·m·s/rad)
+    Predsim,
+    /// Only the model's own forces
+    None,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub model: ModelArg,
+    /// The state (JSON: q, qdot, qddot, activation, … by name); missing entries take OpenSim's default state
+    #[arg(long, value_name = "STATE.json")]
+    pub state: Option<PathBuf>,
+    /// Passive limit torques to add
+    #[arg(long, value_enum, value_name = "KIND", default_value_t = LimitTorques::None)]
+    pub limit_torques: LimitTorques,
+    /// Print JSON (the CLI contract) instead of a table
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A coordinate's sampling range, `NAME=LO:HI`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoordinateRange {
+    pub name: String,
+    pub range: [f64; 2],
+}
+
+fn coordinate_range(item: &str) -> Result<CoordinateRange, String> {
+    let parse = || -> Option<CoordinateRange> {
+        let (name, r) = item.split_once('=')?;
+        let (lo, hi) = r.split_once(':')?;
+        let (lo, hi) = (lo.trim().parse::<f64>().ok()?, hi.trim().parse::<f64>().ok()?);
+        (lo.is_finite() && hi.is_finite() && lo < hi).then(|| CoordinateRange { name: name.trim().to_string(), range: [lo, hi] })
+    };
+    parse().ok_or_else(|| "expected NAME=LO:HI with LO < HI".to_string())
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct SurrogatesArgs {
+    #[command(flatten)]
+    pub model: ModelArg,
+    /// RMS tolerance on MTU lengths and moment arms (m)
+    #[arg(long, value_name = "M", default_value_t = 1e-3, value_parser = crate::cli::positive_number, allow_negative_numbers = true)]
+    pub tolerance: f64,
+    /// Samples per polynomial term (≥ 3)
+    #[arg(long, value_name = "N", value_parser = crate::cli::at_least::<3>)]
+    pub samples: Option<usize>,
+    /// Sampling range of coordinates (rad or m), instead of their model ranges; comma-separated or repeated
+    #[arg(long, value_name = "NAME=LO:HI", value_delimiter = ',', value_parser = coordinate_range, allow_negative_numbers = true)]
+    pub range: Vec<CoordinateRange>,
+    /// Print JSON instead of the report
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(command: &ModelCommand) -> Result<(), String> {
+    match command {
+        ModelCommand::Inspect(a) => inspect(a),
+        ModelCommand::Eval(a) => eval(a),
+        ModelCommand::Surrogates(a) => surrogates(a),
     }
 }
 
@@ -35,14 +118,11 @@ pub fn default_model_path() -> Result<PathBuf, String> {
         .ok_or_else(|| "default model gait9dof18musc.osim not found: run scripts/fetch-models.sh (or pass MODEL.osim)".to_string())
 }
 
-fn model_from(args: &Args) -> Result<(Model, PathBuf), String> {
-    let path = match args.positional.first() {
-        Some(p) => PathBuf::from(p),
+fn model_from(arg: &ModelArg) -> Result<(Model, PathBuf), String> {
+    let path = match &arg.model {
+        Some(p) => p.clone(),
         None => default_model_path()?,
     };
-    if args.positional.len() > 1 {
-        return Err(format!("unexpected argument '{}'", args.positional[1]));
-    }
     let model = predgait_model::load_model(&path)?;
     Ok((model, path))
 }
@@ -52,8 +132,8 @@ fn print_json(v: &Value) -> Result<(), String> {
     Ok(())
 }
 
-fn inspect(args: &Args) -> Result<(), String> {
-    let (model, path) = model_from(args)?;
+fn inspect(args: &InspectArgs) -> Result<(), String> {
+    let (model, path) = model_from(&args.model)?;
     let coordinates: Vec<Value> = model
         .coordinates
         .iter()
@@ -86,7 +166,7 @@ fn inspect(args: &Args) -> Result<(), String> {
         })
         .collect();
     let forces: Vec<Value> = model.source.forces.iter().map(|f| json!({"name": f.name(), "class": f.class_name()})).collect();
-    if args.flag("json") {
+    if args.json {
         return print_json(&json!({"name": model.name, "file": path.display().to_string(), "mass": model.mass(),
             "coordinates": coordinates, "bodies": bodies, "muscles": muscles, "forces": forces}));
     }
@@ -210,11 +290,11 @@ fn read_state(model: &Model, muscles: &MuscleSet, path: &Path) -> Result<EvalSta
     Ok(st)
 }
 
-fn eval(args: &Args) -> Result<(), String> {
-    let (model, _path) = model_from(args)?;
+fn eval(args: &EvalArgs) -> Result<(), String> {
+    let (model, _path) = model_from(&args.model)?;
     let muscles = MuscleSet::new(&model);
-    let st = match args.option("state") {
-        Some(p) => read_state(&model, &muscles, Path::new(p))?,
+    let st = match &args.state {
+        Some(p) => read_state(&model, &muscles, p)?,
         None => default_state(&model, &muscles),
     };
     let (q, qd, qdd) = (&st.q, &st.qdot, &st.qddot);
@@ -225,10 +305,9 @@ fn eval(args: &Args) -> Result<(), String> {
     forward_kinematics(&model, q, qd, &[], Stage::Velocity, &mut kin);
     let geo = muscle_geometry(&model, q, qd);
     let mut forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
-    match args.option("limit-torques") {
-        None | Some("none") => {}
-        Some("predsim") => forces.add_predsim_limit_torques(&model, 0.1),
-        Some(other) => return Err(format!("--limit-torques: expected 'predsim' or 'none', found '{other}'")),
+    match args.limit_torques {
+        LimitTorques::None => {}
+        LimitTorques::Predsim => forces.add_predsim_limit_torques(&model, 0.1),
     }
     let mut contact = Map::new();
     for (i, c) in forces.contacts.iter().enumerate() {
@@ -292,7 +371,7 @@ fn eval(args: &Args) -> Result<(), String> {
             "linear_velocity": kin.linear_velocity[b].0, "angular_velocity": kin.angular_velocity[b].0}),
         );
     }
-    if args.flag("json") {
+    if args.json {
         return print_json(
             &json!({"generalized_forces": gf, "muscles": muscles, "bodies": bodies, "total_metabolic_rate": total_metabolic,
             "contact_forces": contact, "passive_torques": passive, "actuators": actuators}),
@@ -316,38 +395,21 @@ fn eval(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn surrogates(args: &Args) -> Result<(), String> {
-    let (model, _path) = model_from(args)?;
-    let tolerance = match args.option("tolerance") {
-        Some(t) => t
-            .parse::<f64>()
-            .ok()
-            .filter(|t| *t > 0.0 && t.is_finite())
-            .ok_or_else(|| format!("--tolerance: expected a positive number, found '{t}'"))?,
-        None => 1e-3,
-    };
+fn surrogates(args: &SurrogatesArgs) -> Result<(), String> {
+    let (model, _path) = model_from(&args.model)?;
+    let tolerance = args.tolerance;
     let mut opts = predgait_model::muscle_surrogate::SurrogateOptions { tolerance, ..Default::default() };
-    if let Some(n) = args.option("samples") {
-        opts.samples_per_term =
-            n.parse::<usize>().ok().filter(|n| *n >= 3).ok_or_else(|| format!("--samples: expected an integer ≥ 3, found '{n}'"))?;
+    if let Some(n) = args.samples {
+        opts.samples_per_term = n;
     }
-    if let Some(spec) = args.option("range") {
-        for item in spec.split(',') {
-            let parse = || -> Option<(String, [f64; 2])> {
-                let (name, r) = item.split_once('=')?;
-                let (lo, hi) = r.split_once(':')?;
-                let (lo, hi) = (lo.trim().parse::<f64>().ok()?, hi.trim().parse::<f64>().ok()?);
-                (lo.is_finite() && hi.is_finite() && lo < hi).then(|| (name.trim().to_string(), [lo, hi]))
-            };
-            let (name, r) = parse().ok_or_else(|| format!("--range: expected NAME=LO:HI[,NAME=LO:HI…] with LO < HI, found '{item}'"))?;
-            if model.coordinate(&name).is_none() {
-                return Err(format!("--range: unknown coordinate '{name}'"));
-            }
-            opts.ranges.push((name, r));
+    for r in &args.range {
+        if model.coordinate(&r.name).is_none() {
+            return Err(format!("--range: unknown coordinate '{}'", r.name));
         }
+        opts.ranges.push((r.name.clone(), r.range));
     }
     let set = predgait_model::muscle_surrogate::fit_model_surrogates(&model, &opts).map_err(|e| e.to_string())?;
-    if args.flag("json") {
+    if args.json {
         let rows: Vec<Value> = set
             .muscles
             .iter()

@@ -1,13 +1,52 @@
 //! `predgait simulate`: a predictive simulation from a model, written to a
 //! folder (summary.json, kinematics.mot, grf.mot, muscles.sto, settings.toml).
 
-use crate::args::Args;
 use predgait_ocp::bounds::{CoordinateBounds, CoordinateBoundsSource};
 use predgait_ocp::results::{cost_of_transport, cost_terms, stance_percent, trajectories, write_trajectories};
 use predgait_ocp::setup::{build_with_guess, DistanceSpec, Guess, SimulationSettings};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// A predictive simulation from a model, written to a folder (summary.json,
+/// kinematics.mot, grf.mot, muscles.sto, settings.toml, solution.bin).
+#[derive(clap::Args, Debug, Clone)]
+pub struct SimulateArgs {
+    /// The OpenSim model (default: models/registry/gait9dof18musc.osim, or $PREDGAIT_DEFAULT_MODEL)
+    #[arg(long, value_name = "MODEL.osim")]
+    pub model: Option<PathBuf>,
+    /// The simulation settings (an earlier run's settings.toml repeats it)
+    #[arg(long, value_name = "SIM.toml")]
+    pub config: Option<PathBuf>,
+    /// The imposed average speed (m/s; overrides the settings')
+    #[arg(long, value_name = "M_PER_S", value_parser = crate::cli::positive_number, allow_negative_numbers = true)]
+    pub speed: Option<f64>,
+    /// Initial guess: quasi-random (default), FILE.mot, an earlier --out DIR or FILE.bin. Several (repeated or
+    /// comma-separated) are each solved in DIR/guess-K/, the lowest-cost converged solution copied to DIR
+    #[arg(long, value_name = "GUESS")]
+    pub guess: Vec<String>,
+    /// Mesh intervals (≥ 2; overrides the settings')
+    #[arg(long, value_name = "N", value_parser = crate::cli::at_least::<2>)]
+    pub mesh: Option<usize>,
+    /// Output folder
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// IPOPT's iteration limit (≥ 0; overrides the settings')
+    #[arg(long, value_name = "K", value_parser = crate::cli::non_negative_i32, allow_negative_numbers = true)]
+    pub max_iter: Option<i32>,
+    /// Guesses solved at a time (default: as many as guesses, at most the number of cores)
+    #[arg(long, value_name = "J", value_parser = crate::cli::at_least::<1>)]
+    pub jobs: Option<usize>,
+    /// A personalization.json written by `predgait personalize` (with --variant)
+    #[arg(long, value_name = "P.json", requires = "variant")]
+    pub personalization: Option<PathBuf>,
+    /// The personalization's model variant: GEN, W, C, G, WC, WG, CG or WCG (with --personalization)
+    #[arg(long, value_name = "V", requires = "personalization")]
+    pub variant: Option<String>,
+    /// Less progress output
+    #[arg(long)]
+    pub quiet: bool,
+}
 
 /// IPOPT settings of a run.
 #[derive(Clone)]
@@ -707,53 +746,42 @@ fn ipopt_options(v: &toml::Value, file: &str, table: &str) -> Result<Vec<(String
     Ok(out)
 }
 
-pub fn run(argv: &[String]) -> Result<(), String> {
-    let args = Args::parse(
-        argv,
-        &["model", "config", "speed", "guess", "mesh", "out", "max-iter", "jobs", "personalization", "variant"],
-        &["quiet"],
-    )?;
-    let model_path = match args.option("model") {
-        Some(p) => PathBuf::from(p),
+pub fn run(args: &SimulateArgs) -> Result<(), String> {
+    let model_path = match &args.model {
+        Some(p) => p.clone(),
         None => crate::model_cmd::default_model_path()?,
     };
-    let out = PathBuf::from(args.option("out").ok_or("missing --out DIR")?);
+    let out = args.out.clone();
     let mut s = SimulationSettings::default();
     let mut ip = IpoptSettings::default();
-    if let Some(c) = args.option("config") {
-        read_config(Path::new(c), &mut s, &mut ip)?;
+    if let Some(c) = &args.config {
+        read_config(c, &mut s, &mut ip)?;
     }
-    match (args.option("personalization"), args.option("variant")) {
-        (Some(p), Some(v)) => read_personalization(Path::new(p), v, &mut s)?,
+    match (&args.personalization, &args.variant) {
+        (Some(p), Some(v)) => read_personalization(p, v, &mut s)?,
         (Some(_), None) => return Err("--personalization needs --variant GEN|W|C|G|WC|WG|CG|WCG".into()),
         (None, Some(_)) => return Err("--variant needs --personalization FILE".into()),
         (None, None) => {}
     }
-    if let Some(v) = args.option("speed") {
-        s.speed = v
-            .parse::<f64>()
-            .ok()
-            .filter(|x| *x > 0.0 && x.is_finite())
-            .ok_or_else(|| format!("--speed: expected a positive number (m/s), found '{v}'"))?;
+    if let Some(v) = args.speed {
+        s.speed = v;
     }
-    if let Some(v) = args.option("mesh") {
-        s.mesh_intervals =
-            v.parse::<usize>().ok().filter(|n| *n >= 2).ok_or_else(|| format!("--mesh: expected an integer ≥ 2, found '{v}'"))?;
+    if let Some(v) = args.mesh {
+        s.mesh_intervals = v;
     }
-    if let Some(v) = args.option("max-iter") {
-        ip.max_iter =
-            v.parse::<i32>().ok().filter(|n| *n >= 0).ok_or_else(|| format!("--max-iter: expected a non-negative integer, found '{v}'"))?;
+    if let Some(v) = args.max_iter {
+        ip.max_iter = v;
     }
     // Several initial guesses: --guess repeated or comma-separated.
-    let mut guesses: Vec<String> = args.values("guess").iter().flat_map(|g| g.split(',')).map(|g| g.trim().to_string()).collect();
+    let mut guesses: Vec<String> = args.guess.iter().flat_map(|g| g.split(',')).map(|g| g.trim().to_string()).collect();
     if guesses.is_empty() {
         guesses.push("quasi-random".into());
     }
     if let Some(g) = guesses.iter().find(|g| g.is_empty()) {
         return Err(format!("--guess: empty entry in '{g}'"));
     }
-    let jobs = match args.option("jobs") {
-        Some(v) => v.parse::<usize>().ok().filter(|n| *n >= 1).ok_or_else(|| format!("--jobs: expected an integer ≥ 1, found '{v}'"))?,
+    let jobs = match args.jobs {
+        Some(v) => v,
         None => guesses.len().min(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
     };
     // Read every guess file before any solve starts (errors early).
@@ -771,9 +799,9 @@ pub fn run(argv: &[String]) -> Result<(), String> {
     let interrupt = predgait_ipopt::interrupt_flag();
     let flag = interrupt.clone();
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst));
-    let quiet = args.flag("quiet");
+    let quiet = args.quiet;
     if guesses.len() == 1 {
-        let summary = solve_guess(&model_path, &s, &ip, &guesses[0], &guess_data[0], &out, quiet, &args)?;
+        let summary = solve_guess(&model_path, &s, &ip, &guesses[0], &guess_data[0], &out, quiet, args)?;
         print_outcome(&model_path, &summary, &out);
         return Ok(());
     }
@@ -793,7 +821,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
                     break;
                 }
                 let r =
-                    solve_guess_in_child(&exe, &model_path, &s, &ip, &guesses[i], &dirs[i], &format!("[guess {}] ", i + 1), quiet, &args);
+                    solve_guess_in_child(&exe, &model_path, &s, &ip, &guesses[i], &dirs[i], &format!("[guess {}] ", i + 1), quiet, args);
                 *results[i].lock().unwrap() = Some(r);
             });
         }
@@ -844,7 +872,7 @@ fn solve_guess_in_child(
     dir: &Path,
     label: &str,
     quiet: bool,
-    args: &Args,
+    args: &SimulateArgs,
 ) -> Result<serde_json::Value, String> {
     use std::io::BufRead;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -852,8 +880,8 @@ fn solve_guess_in_child(
     std::fs::write(&config, settings_toml(s, ip, model_path, guess)).map_err(|e| format!("{}: {e}", config.display()))?;
     let mut cmd = std::process::Command::new(exe);
     cmd.arg("simulate").arg("--model").arg(model_path).arg("--config").arg(&config).arg("--guess").arg(guess).arg("--out").arg(dir);
-    if let (Some(p), Some(v)) = (args.option("personalization"), args.option("variant")) {
-        cmd.args(["--personalization", p, "--variant", v]);
+    if let (Some(p), Some(v)) = (&args.personalization, &args.variant) {
+        cmd.arg("--personalization").arg(p).arg("--variant").arg(v);
     }
     if quiet {
         cmd.arg("--quiet");
@@ -950,7 +978,7 @@ fn solve_guess(
     guess: &Guess,
     out: &Path,
     quiet: bool,
-    args: &Args,
+    args: &SimulateArgs,
 ) -> Result<serde_json::Value, String> {
     if ip.mesh_continuation.is_empty() {
         return solve_on_mesh(model_path, s, ip, guess_arg, guess, out, quiet);

@@ -1,15 +1,49 @@
 //! `predgait stats …`: the study's statistics as standalone commands.
 
-use crate::args::Args;
 use predgait_study::{shapley, ttest_paired, EightModels};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-pub fn run(argv: &[String]) -> Result<(), String> {
-    match argv.first().map(String::as_str) {
-        Some("spm-paired") => spm_paired(&Args::parse(&argv[1..], &["a", "b", "alpha"], &["json", "one-tailed"])?),
-        Some("shapley") => shapley_cmd(&Args::parse(&argv[1..], &["values"], &["json"])?),
-        Some(other) => Err(format!("unknown stats command '{other}' (spm-paired, shapley)")),
-        None => Err("missing stats command (spm-paired, shapley)".into()),
+#[derive(clap::Subcommand, Debug)]
+pub enum StatsCommand {
+    /// SPM{t} of A − B (paired) with random-field-theory inference, as spm1d's ttest_paired
+    SpmPaired(SpmPairedArgs),
+    /// Shapley values of the three impairments and their pair interactions
+    Shapley(ShapleyArgs),
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct SpmPairedArgs {
+    /// A: one row per observation, one column per node, comma-separated, no header
+    #[arg(long, value_name = "A.csv")]
+    pub a: PathBuf,
+    /// B: as A, pairs in the same row order
+    #[arg(long, value_name = "B.csv")]
+    pub b: PathBuf,
+    /// Significance level
+    #[arg(long, value_name = "ALPHA", default_value_t = 0.05, value_parser = crate::cli::open_unit_interval, allow_negative_numbers = true)]
+    pub alpha: f64,
+    /// One-tailed inference (default: two-tailed)
+    #[arg(long)]
+    pub one_tailed: bool,
+    /// Print JSON
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct ShapleyArgs {
+    /// JSON mapping GEN, W, C, G, WC, WG, CG, WCG to a number
+    #[arg(long, value_name = "V.json")]
+    pub values: PathBuf,
+    /// Print JSON
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(command: &StatsCommand) -> Result<(), String> {
+    match command {
+        StatsCommand::SpmPaired(a) => spm_paired(a),
+        StatsCommand::Shapley(a) => shapley_cmd(a),
     }
 }
 
@@ -43,21 +77,14 @@ fn read_csv(path: &Path) -> Result<Vec<Vec<f64>>, String> {
     Ok(rows)
 }
 
-fn spm_paired(args: &Args) -> Result<(), String> {
-    let a = read_csv(Path::new(args.option("a").ok_or("missing --a A.csv")?))?;
-    let b = read_csv(Path::new(args.option("b").ok_or("missing --b B.csv")?))?;
-    let alpha = match args.option("alpha") {
-        Some(s) => s
-            .parse::<f64>()
-            .ok()
-            .filter(|x| *x > 0.0 && *x < 1.0)
-            .ok_or_else(|| format!("--alpha: expected a number in (0, 1), found '{s}'"))?,
-        None => 0.05,
-    };
+fn spm_paired(args: &SpmPairedArgs) -> Result<(), String> {
+    let a = read_csv(&args.a)?;
+    let b = read_csv(&args.b)?;
+    let alpha = args.alpha;
     let t = ttest_paired(&a, &b).map_err(|e| e.to_string())?;
-    let inf = t.inference(alpha, !args.flag("one-tailed")).map_err(|e| e.to_string())?;
+    let inf = t.inference(alpha, !args.one_tailed).map_err(|e| e.to_string())?;
     let v = inf.to_json();
-    if args.flag("json") {
+    if args.json {
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?);
     } else {
         println!("SPM{{t}} paired, df = {}, FWHM = {}, z* = {}", v["df"], v["fwhm"], v["zstar"]);
@@ -69,13 +96,13 @@ fn spm_paired(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn shapley_cmd(args: &Args) -> Result<(), String> {
-    let path = args.option("values").ok_or("missing --values V.json")?;
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+fn shapley_cmd(args: &ShapleyArgs) -> Result<(), String> {
+    let path = args.values.display();
+    let text = std::fs::read_to_string(&args.values).map_err(|e| format!("{path}: {e}"))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{path}: invalid JSON: {e}"))?;
     let m = EightModels::from_json(&v).map_err(|e| format!("{path}: {e}"))?;
     let r = shapley(&m).to_json();
-    if args.flag("json") {
+    if args.json {
         println!("{}", serde_json::to_string_pretty(&r).map_err(|e| e.to_string())?);
     } else {
         println!("Shapley values: W {}  C {}  G {}", r["W"], r["C"], r["G"]);

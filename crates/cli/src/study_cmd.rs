@@ -1,38 +1,104 @@
 //! `predgait study …`: the seed's eight-model study from one STUDY.toml — local runs, Slurm job
 //! arrays, progress and the analysis/report (see predgait_study for the pipeline).
 
-use crate::args::Args;
 use predgait_study::executor::CommandExecutor;
 use predgait_study::runner::{self, Event, Outcome};
 use predgait_study::slurm::{array_script, SlurmOptions};
 use predgait_study::store::plan;
 use predgait_study::study_config::{read_study, Study};
-use std::path::Path;
+use std::path::PathBuf;
 
-const HELP: &str = "study commands: run, status, task, submit, collect";
+#[derive(clap::Subcommand, Debug)]
+pub enum StudyCommand {
+    /// Solve what is unfinished, locally, then analyse
+    Run(RunArgs),
+    /// Progress from the result store
+    Status(StatusArgs),
+    /// Write an sbatch job array (one task per solve) and submit it
+    Submit(SubmitArgs),
+    /// Run one array task
+    Task(TaskArgs),
+    /// Analysis and report from what is finished
+    Collect(CollectArgs),
+}
 
-pub fn run(argv: &[String]) -> Result<(), String> {
-    let rest = argv.get(1..).unwrap_or(&[]);
-    match argv.first().map(String::as_str) {
-        Some("run") => run_cmd(&Args::parse(rest, &["workers"], &[])?),
-        Some("status") => status_cmd(&Args::parse(rest, &[], &["json"])?),
-        Some("task") => task_cmd(&Args::parse(rest, &[], &[])?),
-        Some("submit") => submit_cmd(&Args::parse(rest, &["partition", "time", "cpus-per-task", "max-parallel"], &["slurm", "no-submit"])?),
-        Some("collect") => collect_cmd(&Args::parse(rest, &[], &[])?),
-        Some(other) => Err(format!("unknown study command '{other}' ({HELP})")),
-        None => Err(format!("missing study command ({HELP})")),
+/// The study file all `study` commands take.
+#[derive(clap::Args, Debug, Clone)]
+pub struct StudyArg {
+    /// The study: participants, models, guesses, solver settings, output folder
+    #[arg(value_name = "STUDY.toml")]
+    pub study: PathBuf,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub study: StudyArg,
+    /// Solves at a time (default: the number of cores)
+    #[arg(long, value_name = "N", value_parser = crate::cli::at_least::<1>)]
+    pub workers: Option<usize>,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct StatusArgs {
+    #[command(flatten)]
+    pub study: StudyArg,
+    /// Print JSON (one entry per task)
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct SubmitArgs {
+    #[command(flatten)]
+    pub study: StudyArg,
+    /// Submit to Slurm (the only scheduler supported; required)
+    #[arg(long)]
+    pub slurm: bool,
+    /// Only write OUT/slurm/array.sbatch, do not run sbatch
+    #[arg(long)]
+    pub no_submit: bool,
+    /// Slurm partition
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit per task (Slurm's --time)
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// CPUs per task (default 1)
+    #[arg(long, value_name = "N", value_parser = crate::cli::at_least::<1>)]
+    pub cpus_per_task: Option<usize>,
+    /// At most K tasks at a time
+    #[arg(long, value_name = "K", value_parser = crate::cli::at_least::<1>)]
+    pub max_parallel: Option<usize>,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct TaskArgs {
+    #[command(flatten)]
+    pub study: StudyArg,
+    /// The task's index (default: $SLURM_ARRAY_TASK_ID)
+    #[arg(value_name = "ID")]
+    pub id: Option<usize>,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct CollectArgs {
+    #[command(flatten)]
+    pub study: StudyArg,
+}
+
+pub fn run(command: &StudyCommand) -> Result<(), String> {
+    match command {
+        StudyCommand::Run(a) => run_cmd(a),
+        StudyCommand::Status(a) => status_cmd(a),
+        StudyCommand::Task(a) => task_cmd(a),
+        StudyCommand::Submit(a) => submit_cmd(a),
+        StudyCommand::Collect(a) => collect_cmd(a),
     }
 }
 
-fn load(args: &Args) -> Result<Study, String> {
-    let p = args.positional.first().ok_or("missing STUDY.toml")?;
-    read_study(Path::new(p))
-}
-
-fn positive(args: &Args, name: &str) -> Result<Option<usize>, String> {
-    args.option(name)
-        .map(|v| v.parse::<usize>().ok().filter(|n| *n >= 1).ok_or_else(|| format!("--{name}: expected an integer ≥ 1, found '{v}'")))
-        .transpose()
+fn load(arg: &StudyArg) -> Result<Study, String> {
+    read_study(&arg.study)
 }
 
 fn outcome_text(o: &Outcome) -> String {
@@ -47,10 +113,10 @@ fn outcome_text(o: &Outcome) -> String {
     }
 }
 
-fn run_cmd(args: &Args) -> Result<(), String> {
-    let study = load(args)?;
+fn run_cmd(args: &RunArgs) -> Result<(), String> {
+    let study = load(&args.study)?;
     let exec = CommandExecutor::from_study(study.solver.as_deref())?;
-    let workers = positive(args, "workers")?.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let workers = args.workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let n = plan(&study).len();
     eprintln!("study {}: {n} solves, {workers} workers, results in {}", study.name, study.out.display());
     let progress = |e: Event| match e {
@@ -71,10 +137,10 @@ fn run_cmd(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn status_cmd(args: &Args) -> Result<(), String> {
-    let study = load(args)?;
+fn status_cmd(args: &StatusArgs) -> Result<(), String> {
+    let study = load(&args.study)?;
     let st = runner::status(&study)?;
-    if args.flag("json") {
+    if args.json {
         let v: Vec<serde_json::Value> = st
             .iter()
             .enumerate()
@@ -112,13 +178,15 @@ fn status_cmd(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-fn task_cmd(args: &Args) -> Result<(), String> {
-    let study = load(args)?;
-    let id = match args.positional.get(1) {
-        Some(v) => v.clone(),
-        None => std::env::var("SLURM_ARRAY_TASK_ID").map_err(|_| "missing task ID (or SLURM_ARRAY_TASK_ID)".to_string())?,
+fn task_cmd(args: &TaskArgs) -> Result<(), String> {
+    let study = load(&args.study)?;
+    let index = match args.id {
+        Some(i) => i,
+        None => {
+            let id = std::env::var("SLURM_ARRAY_TASK_ID").map_err(|_| "missing task ID (or SLURM_ARRAY_TASK_ID)".to_string())?;
+            id.parse().map_err(|_| format!("task ID: expected a non-negative integer, found '{id}'"))?
+        }
     };
-    let index: usize = id.parse().map_err(|_| format!("task ID: expected a non-negative integer, found '{id}'"))?;
     let exec = CommandExecutor::from_study(study.solver.as_deref())?;
     let (spec, o) = runner::run_task(&study, &exec, index)?;
     println!("task {index}: {} {}", spec.id(), outcome_text(&o));
@@ -128,27 +196,27 @@ fn task_cmd(args: &Args) -> Result<(), String> {
     }
 }
 
-fn submit_cmd(args: &Args) -> Result<(), String> {
-    if !args.flag("slurm") {
+fn submit_cmd(args: &SubmitArgs) -> Result<(), String> {
+    if !args.slurm {
         return Err("study submit: choose the scheduler with --slurm (the only one supported)".into());
     }
-    let study = load(args)?;
+    let study = load(&args.study)?;
     let n = plan(&study).len();
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate the predgait executable: {e}"))?;
     let dir = study.out.join("slurm");
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let o = SlurmOptions {
         job_name: format!("predgait-{}", study.name.replace(|c: char| !c.is_ascii_alphanumeric() && c != '-' && c != '_', "_")),
-        partition: args.option("partition").map(str::to_string),
-        time: args.option("time").map(str::to_string),
-        cpus_per_task: positive(args, "cpus-per-task")?.unwrap_or(1),
-        max_parallel: positive(args, "max-parallel")?,
+        partition: args.partition.clone(),
+        time: args.time.clone(),
+        cpus_per_task: args.cpus_per_task.unwrap_or(1),
+        max_parallel: args.max_parallel,
     };
     let study_file = predgait_study::study_config::absolute(&study.file);
     let script = dir.join("array.sbatch");
     std::fs::write(&script, array_script(&exe, &study_file, n, &dir, &o)).map_err(|e| format!("{}: {e}", script.display()))?;
     println!("wrote {} ({n} array tasks)", script.display());
-    if args.flag("no-submit") {
+    if args.no_submit {
         return Ok(());
     }
     let out = std::process::Command::new("sbatch")
@@ -177,6 +245,6 @@ fn collect(study: &Study) -> Result<(), String> {
     Ok(())
 }
 
-fn collect_cmd(args: &Args) -> Result<(), String> {
-    collect(&load(args)?)
+fn collect_cmd(args: &CollectArgs) -> Result<(), String> {
+    collect(&load(&args.study)?)
 }

@@ -105,7 +105,7 @@ fn bad_model_and_arguments() {
     assert!(err.contains("--frobnicate"), "{err}");
     let (code, _, err) = predgait(&["simulate-everything"]);
     assert_eq!(code, 2);
-    assert!(err.contains("unknown command"), "{err}");
+    assert!(err.contains("unrecognized subcommand") && err.contains("simulate-everything"), "{err}");
 }
 
 #[test]

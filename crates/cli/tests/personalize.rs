@@ -38,7 +38,7 @@ fn writes_the_eight_models() {
 fn bad_invocations() {
     let (code, _, err) = run(&["personalize"]);
     assert_eq!(code, 2);
-    assert!(err.contains("usage: predgait personalize"), "{err}");
+    assert!(err.contains("Usage: predgait personalize") && err.contains("PARTICIPANT.toml"), "{err}");
     let (code, _, err) = run(&["personalize", "p.toml"]);
     assert_eq!(code, 2);
     assert!(err.contains("--out"), "{err}");

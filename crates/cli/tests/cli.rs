@@ -201,3 +201,94 @@ fn eval_contact_and_passive_torques() {
     assert!(err.contains("--limit-torques"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Every command's `--help` (generated from the argument definitions) exits 0 and names its options.
+#[test]
+fn every_command_has_help() {
+    for (cmd, words) in [
+        (vec![], vec!["model", "simulate", "personalize", "stats", "study", "--version"]),
+        (vec!["model"], vec!["inspect", "eval", "surrogates"]),
+        (vec!["model", "inspect"], vec!["MODEL.osim", "--json"]),
+        (vec!["model", "eval"], vec!["MODEL.osim", "--state", "--limit-torques", "predsim", "none", "--json"]),
+        (vec!["model", "surrogates"], vec!["MODEL.osim", "--tolerance", "--samples", "--range", "--json"]),
+        (
+            vec!["simulate"],
+            vec![
+                "--model",
+                "--config",
+                "--speed",
+                "--guess",
+                "--mesh",
+                "--out",
+                "--max-iter",
+                "--jobs",
+                "--personalization",
+                "--variant",
+                "--quiet",
+            ],
+        ),
+        (vec!["personalize"], vec!["PARTICIPANT.toml", "--out", "--tables"]),
+        (vec!["stats"], vec!["spm-paired", "shapley"]),
+        (vec!["stats", "spm-paired"], vec!["--a", "--b", "--alpha", "--one-tailed", "--json"]),
+        (vec!["stats", "shapley"], vec!["--values", "--json"]),
+        (vec!["study"], vec!["run", "status", "submit", "task", "collect"]),
+        (vec!["study", "run"], vec!["STUDY.toml", "--workers"]),
+        (vec!["study", "status"], vec!["STUDY.toml", "--json"]),
+        (
+            vec!["study", "submit"],
+            vec!["STUDY.toml", "--slurm", "--no-submit", "--partition", "--time", "--cpus-per-task", "--max-parallel"],
+        ),
+        (vec!["study", "task"], vec!["STUDY.toml", "[ID]", "SLURM_ARRAY_TASK_ID"]),
+        (vec!["study", "collect"], vec!["STUDY.toml"]),
+    ] {
+        let mut args = cmd.clone();
+        args.push("--help");
+        let (code, out, err) = predgait(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        for w in words {
+            assert!(out.contains(w), "`predgait {}` lacks '{w}':\n{out}", args.join(" "));
+        }
+    }
+    // Without arguments: the overview, exit 0.
+    let (code, out, _) = predgait(&[]);
+    assert_eq!(code, 0);
+    assert!(out.contains("simulate"), "{out}");
+    let (code, out, _) = predgait(&["--version"]);
+    assert_eq!(code, 0);
+    assert_eq!(out.trim(), format!("predgait {}", env!("CARGO_PKG_VERSION")));
+}
+
+/// Usage errors exit 2 with a message naming the argument, before any work is done.
+#[test]
+fn usage_errors_name_the_argument() {
+    let dir = std::env::temp_dir().join(format!("predgait-cli-usage-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    for (args, words) in [
+        (vec!["simulate", "extra.osim", "--out", out], vec!["unexpected argument", "extra.osim"]),
+        (vec!["simulate", "--personalization", "p.json", "--out", out], vec!["--variant"]),
+        (vec!["simulate", "--variant", "W", "--out", out], vec!["--personalization"]),
+        (vec!["simulate", "--speed", "-1", "--out", out], vec!["--speed", "positive"]),
+        (vec!["simulate", "--speed", "fast", "--out", out], vec!["--speed"]),
+        (vec!["simulate", "--mesh", "1", "--out", out], vec!["--mesh", "≥ 2"]),
+        (vec!["simulate", "--jobs", "0", "--out", out], vec!["--jobs", "≥ 1"]),
+        (vec!["simulate", "--max-iter", "-1", "--out", out], vec!["--max-iter", "non-negative"]),
+        (vec!["simulate", "--mesh", "4"], vec!["--out"]),
+        (vec!["model", "inspect", "a.osim", "b.osim"], vec!["unexpected argument", "b.osim"]),
+        (vec!["model", "surrogates", "--range", "knee_angle_r=1:0"], vec!["--range", "LO < HI"]),
+        (vec!["model", "surrogates", "--tolerance", "0"], vec!["--tolerance"]),
+        (vec!["stats", "spm-paired", "--a", "a.csv", "--b", "b.csv", "--alpha", "1.5"], vec!["--alpha"]),
+        (vec!["stats", "spm-paired", "--a", "a.csv"], vec!["--b"]),
+        (vec!["study", "run", "s.toml", "--workers", "0"], vec!["--workers"]),
+        (vec!["study", "task", "s.toml", "x"], vec!["'x'"]),
+        (vec!["study", "status"], vec!["STUDY.toml"]),
+        (vec!["study"], vec!["run", "collect"]),
+        (vec!["model", "frobnicate"], vec!["frobnicate"]),
+    ] {
+        let (code, _, err) = predgait(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        for w in words {
+            assert!(err.contains(w), "`predgait {}`: '{err}' lacks '{w}'", args.join(" "));
+        }
+    }
+    assert!(!dir.exists(), "a refused command created {}", dir.display());
+}

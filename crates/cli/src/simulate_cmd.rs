@@ -9,43 +9,42 @@ use predgait_sim::progress::Console;
 use predgait_sim::{Simulation, SolveSettings};
 use std::path::PathBuf;
 
-/// Solve a predictive simulation (direct collocation, IPOPT).
+/// A predictive simulation from a model, written to a folder (summary.json,
+/// kinematics.mot, grf.mot, muscles.sto, settings.toml, solution.bin).
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimulateArgs {
-    /// The model (default: the registry-shipped gait9dof18musc).
+    /// The OpenSim model (default: models/registry/gait9dof18musc.osim, or $PREDGAIT_DEFAULT_MODEL)
     #[arg(long, value_name = "MODEL.osim")]
     pub model: Option<PathBuf>,
-    /// Settings (SIM.toml; see examples/).
+    /// The simulation settings (an earlier run's settings.toml repeats it)
     #[arg(long, value_name = "SIM.toml")]
     pub config: Option<PathBuf>,
-    /// Imposed average speed (m/s), over the config's.
-    #[arg(long, value_name = "M_PER_S")]
+    /// The imposed average speed (m/s; overrides the settings')
+    #[arg(long, value_name = "M_PER_S", value_parser = crate::cli::positive_number, allow_negative_numbers = true)]
     pub speed: Option<f64>,
-    /// Initial guess: quasi-random, a motion file (.mot/.sto), or an earlier
-    /// solution (solution.bin or its folder). Repeat it, or give a
-    /// comma-separated list, to solve several: each in DIR/guess-K/, the
-    /// lowest-cost converged solution copied to DIR.
+    /// Initial guess: quasi-random (default), FILE.mot, an earlier --out DIR or FILE.bin. Several (repeated or
+    /// comma-separated) are each solved in DIR/guess-K/, the lowest-cost converged solution copied to DIR
     #[arg(long, value_name = "GUESS")]
     pub guess: Vec<String>,
-    /// Mesh intervals, over the config's.
-    #[arg(long, value_name = "N")]
+    /// Mesh intervals (≥ 2; overrides the settings')
+    #[arg(long, value_name = "N", value_parser = crate::cli::at_least::<2>)]
     pub mesh: Option<usize>,
-    /// Output folder.
+    /// Output folder
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// IPOPT's iteration limit, over the config's.
-    #[arg(long, value_name = "K")]
+    /// IPOPT's iteration limit (≥ 0; overrides the settings')
+    #[arg(long, value_name = "K", value_parser = crate::cli::non_negative_i32, allow_negative_numbers = true)]
     pub max_iter: Option<i32>,
-    /// Guesses solved at a time (default: as many as guesses, at most the cores).
-    #[arg(long, value_name = "J")]
+    /// Guesses solved at a time (default: as many as guesses, at most the number of cores)
+    #[arg(long, value_name = "J", value_parser = crate::cli::at_least::<1>)]
     pub jobs: Option<usize>,
-    /// personalization.json from `predgait personalize`.
+    /// A personalization.json written by `predgait personalize` (with --variant)
     #[arg(long, value_name = "P.json", requires = "variant")]
     pub personalization: Option<PathBuf>,
-    /// The variant of the personalization to apply: GEN, W, C, G, WC, WG, CG or WCG.
+    /// The personalization's model variant: GEN, W, C, G, WC, WG, CG or WCG (with --personalization)
     #[arg(long, value_name = "V", requires = "personalization")]
     pub variant: Option<String>,
-    /// No progress lines.
+    /// Less progress output
     #[arg(long)]
     pub quiet: bool,
 }
@@ -59,31 +58,22 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         Some(c) => predgait_sim::config::read_config(c).map_err(|e| e.to_string())?,
         None => (SimulationSettings::default(), SolveSettings::default()),
     };
+    // clap requires --personalization and --variant together.
     let personalization = match (&args.personalization, &args.variant) {
         (Some(file), Some(variant)) => {
             apply_personalization(file, variant, &mut settings).map_err(|e| e.to_string())?;
             Some(PersonalizationChoice { file: file.clone(), variant: variant.clone() })
         }
-        (Some(_), None) => return Err("--personalization needs --variant GEN|W|C|G|WC|WG|CG|WCG".into()),
-        (None, Some(_)) => return Err("--variant needs --personalization FILE".into()),
-        (None, None) => None,
+        _ => None,
     };
+    // Ranges checked by clap's value parsers (crate::cli).
     if let Some(v) = args.speed {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(format!("--speed: expected a positive number (m/s), found '{v}'"));
-        }
         settings.speed = v;
     }
     if let Some(n) = args.mesh {
-        if n < 2 {
-            return Err(format!("--mesh: expected an integer ≥ 2, found '{n}'"));
-        }
         settings.mesh_intervals = n;
     }
     if let Some(k) = args.max_iter {
-        if k < 0 {
-            return Err(format!("--max-iter: expected a non-negative integer, found '{k}'"));
-        }
         solve.max_iter = k;
     }
     // Several guesses: --guess repeated or comma-separated.
@@ -95,7 +85,6 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         return Err(format!("--guess: empty entry in '{}'", args.guess.join(",")));
     }
     let jobs = match args.jobs {
-        Some(0) => return Err("--jobs: expected an integer ≥ 1, found '0'".into()),
         Some(j) => j,
         None => guesses.len().min(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
     };
@@ -120,16 +109,3 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// `predgait simulate ARGS` parsed (the whole CLI moves to clap next).
-pub fn parse(argv: &[String]) -> Result<SimulateArgs, String> {
-    #[derive(clap::Parser)]
-    #[command(name = "predgait simulate")]
-    struct Cli {
-        #[command(flatten)]
-        args: SimulateArgs,
-    }
-    use clap::Parser;
-    Cli::try_parse_from(std::iter::once("predgait simulate".to_string()).chain(argv.iter().cloned()))
-        .map(|c| c.args)
-        .map_err(|e| e.to_string())
-}

@@ -108,4 +108,3 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     );
     Ok(())
 }
-

@@ -4,47 +4,55 @@
 use crate::contracture::{FitStatus, TARGET_TORQUE};
 use crate::error::PersonalizeError;
 use crate::pipeline::Personalization;
-use serde_json::{json, Map, Value};
+use predgait_formats::personalization::{Change as FileChange, LimitTorqueOnsets, MuscleParameters, PersonalizationFile, VariantParameters};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 impl Personalization {
     /// `personalization.json`: every muscle and every limit-torque coordinate
     /// of every model, and the list of changes.
-    pub fn to_json(&self) -> Value {
-        let mut models = Map::new();
+    pub fn to_file(&self) -> PersonalizationFile {
+        let mut models = BTreeMap::new();
         for v in &self.variants {
             let model = if v.geo { self.geo.as_ref().expect("geo variant has a GEO model") } else { &self.gen };
-            let mut muscles = Map::new();
-            for (m, mu) in model.muscles.iter().enumerate() {
-                let p = &v.params.muscles[m];
-                muscles.insert(
-                    mu.name.clone(),
-                    json!({
-                        "active_force_scale": p.active_force_scale,
-                        "optimal_fiber_length": p.optimal_fiber_length,
-                        "tendon_slack_length": p.tendon_slack_length,
-                        "max_isometric_force": p.max_isometric_force,
-                    }),
-                );
-            }
-            let mut coords = Map::new();
-            for (k, co) in model.coordinates.iter().enumerate() {
-                if let Some(l) = v.params.limits[k] {
-                    coords.insert(co.name.clone(), json!({"limit_torque_lower_onset": l.lower, "limit_torque_upper_onset": l.upper}));
-                }
-            }
-            models.insert(v.name.to_string(), json!({"muscles": muscles, "coordinates": coords}));
+            let muscles = model
+                .muscles
+                .iter()
+                .zip(&v.params.muscles)
+                .map(|(mu, p)| {
+                    (mu.name.clone(), MuscleParameters {
+                        active_force_scale: Some(p.active_force_scale),
+                        max_isometric_force: Some(p.max_isometric_force),
+                        optimal_fiber_length: Some(p.optimal_fiber_length),
+                        tendon_slack_length: Some(p.tendon_slack_length),
+                    })
+                })
+                .collect();
+            let coordinates = model
+                .coordinates
+                .iter()
+                .zip(&v.params.limits)
+                .filter_map(|(co, l)| {
+                    l.map(|l| (co.name.clone(), LimitTorqueOnsets { limit_torque_lower_onset: l.lower, limit_torque_upper_onset: l.upper }))
+                })
+                .collect();
+            models.insert(v.name.to_string(), VariantParameters { muscles, coordinates });
         }
-        let changes: Vec<Value> = self
+        let changes = self
             .changes
             .iter()
-            .map(|c| {
-                json!({"model": c.model, "target": c.target, "parameter": c.parameter, "old": c.old, "new": c.new,
-                       "exam_field": c.exam_field, "exam_value": c.exam_value})
+            .map(|c| FileChange {
+                exam_field: c.exam_field.clone(),
+                exam_value: c.exam_value,
+                model: c.model.clone(),
+                new: c.new,
+                old: c.old,
+                parameter: c.parameter.clone(),
+                target: c.target.clone(),
             })
             .collect();
-        json!({"models": models, "changes": changes})
+        PersonalizationFile { models, changes }
     }
 
     /// The readable table: notes, contracture fits, then every change.
@@ -112,8 +120,7 @@ impl Personalization {
             written.push(p);
         }
         let p = dir.join("personalization.json");
-        let text = serde_json::to_string_pretty(&self.to_json()).expect("JSON of finite numbers");
-        std::fs::write(&p, text + "\n").map_err(|e| fail(&p, e))?;
+        std::fs::write(&p, self.to_file().to_json()).map_err(|e| fail(&p, e))?;
         written.push(p);
         let p = dir.join("changes.md");
         std::fs::write(&p, self.change_table()).map_err(|e| fail(&p, e))?;

@@ -237,7 +237,7 @@ fn constructed_exam_known_answers() {
     }
     assert!(pz.notes.iter().any(|n| n.contains("no geo_model")));
     // JSON contract: every muscle of every model, and the changes.
-    let j = pz.to_json();
+    let j: serde_json::Value = serde_json::from_str(&pz.to_file().to_json()).unwrap();
     for v in VARIANTS {
         let mm = j["models"][v]["muscles"].as_object().unwrap();
         assert_eq!(mm.len(), gen.muscles.len());

@@ -2,3 +2,7 @@
 //! its writer and its readers use. No physics and no solver here: the study
 //! crate reads a solve's `summary.json` through this crate without linking
 //! the optimization crates.
+
+pub mod participant;
+
+pub use participant::{FormatError, GaitEvents, Participant, ParticipantFile};

@@ -1,13 +1,20 @@
 //! One error type for personalization: the file, the field or component, and what is wrong.
 
-use std::fmt;
-
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {}{message}", field_prefix(.field))]
 pub struct PersonalizeError {
     pub file: String,
     /// Field, component or muscle concerned (empty when the whole file is).
     pub field: String,
     pub message: String,
+}
+
+fn field_prefix(field: &str) -> String {
+    if field.is_empty() {
+        String::new()
+    } else {
+        format!("{field}: ")
+    }
 }
 
 impl PersonalizeError {
@@ -16,19 +23,14 @@ impl PersonalizeError {
     }
 }
 
-impl fmt::Display for PersonalizeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.field.is_empty() {
-            write!(f, "{}: {}", self.file, self.message)
-        } else {
-            write!(f, "{}: {}: {}", self.file, self.field, self.message)
-        }
-    }
-}
-impl std::error::Error for PersonalizeError {}
-
 impl From<crate::exam::ExamError> for PersonalizeError {
     fn from(e: crate::exam::ExamError) -> Self {
+        PersonalizeError { file: e.file, field: e.field, message: e.message }
+    }
+}
+
+impl From<predgait_formats::FormatError> for PersonalizeError {
+    fn from(e: predgait_formats::FormatError) -> Self {
         PersonalizeError { file: e.file, field: e.field, message: e.message }
     }
 }

@@ -5,8 +5,9 @@
 
 use std::path::Path;
 
-/// Default contact threshold on the vertical GRF, N (the same 20 N the predicted gait uses).
-pub const DEFAULT_THRESHOLD_N: f64 = 20.0;
+/// Default contact threshold on the vertical GRF, N (the same 20 N the predicted gait uses),
+/// as the participant file defines it.
+pub const DEFAULT_THRESHOLD_N: f64 = predgait_formats::participant::DEFAULT_GRF_THRESHOLD_N;
 
 /// Rising crossings of `threshold` in a sampled signal, linearly interpolated in time.
 pub fn onsets(time: &[f64], f: &[f64], threshold: f64) -> Vec<f64> {

@@ -1,34 +1,15 @@
-//! The study's view of a participant TOML (the personalization contract, issue 6): the id, the
-//! imposed walking speed, the measured IK trials and — the study's addition — their heel-strike
-//! events:
-//!
-//! ```toml
-//! [participant]
-//! id = "BCN_CP1"
-//! speed = 1.124
-//! gait = ["CP4_T0_10_L_IK.mot", "CP4_T0_10_R_IK.mot"]
-//!
-//! [gait_events."CP4_T0_10_L_IK.mot"]   # heel-strike times (s) per side in that trial
-//! left = [1.59, 2.86]
-//! right = []
-//! ```
-//!
-//! or, per trial, heel strikes detected from measured ground reaction forces (vertical force onset;
-//! sides with an explicit list keep it):
-//!
-//! ```toml
-//! [gait_events."walk01_IK.mot"]
-//! grf = "walk01_grf.mot"
-//! grf_left = "2_ground_force_vy"       # the column under the left foot
-//! grf_right = "1_ground_force_vy"
-//! grf_threshold = 20.0                 # N (default 20)
-//! ```
-//!
-//! Other keys (model, exam, …) belong to `predgait personalize`, which reads the same file.
+//! The study's view of a participant TOML: the id, the imposed walking speed, the measured IK
+//! trials and their heel-strike events (`[gait_events."TRIAL"]`, typed in or detected from a GRF
+//! file). The file is defined once in [`predgait_formats::participant`], which checks keys, types
+//! and values for `predgait personalize` and the study alike; the study requires on top that
+//! `gait` lists at least one trial and that every trial has its `[gait_events]` table, and it
+//! detects GRF heel strikes here (they need the trial's time range).
 
 use crate::gait_cycle::TrialEvents;
-use crate::toml_util::{self as tu};
+use predgait_formats::{FormatError, GaitEvents, ParticipantFile};
 use std::path::{Path, PathBuf};
+
+pub use predgait_formats::participant::valid_id;
 
 #[derive(Debug, Clone)]
 pub struct Participant {
@@ -38,63 +19,47 @@ pub struct Participant {
     pub trials: Vec<TrialEvents>,
 }
 
-/// Ids name folders of the result store: letters, digits, `_`, `-`, `.` only.
-pub fn valid_id(id: &str) -> bool {
-    !id.is_empty() && !id.starts_with('.') && id.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
-}
-
-pub fn read_participant(path: &Path) -> Result<Participant, String> {
+/// Read a participant file and its gait events (heel strikes from GRF files detected).
+pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
+    let f = ParticipantFile::read(path)?;
     let file = path.display().to_string();
-    let doc = tu::read_table(path)?;
-    let p = tu::table(&doc, "participant", path)?.ok_or_else(|| format!("{file}: missing [participant] table"))?;
-    let id = tu::string(p, "id", "participant", path)?.ok_or_else(|| format!("{file}: participant.id: missing"))?;
-    if !valid_id(&id) {
-        return Err(format!("{file}: participant.id: '{id}' may contain only letters, digits, '_', '-', '.'"));
-    }
-    let speed = tu::number(p, "speed", "participant", path)?.ok_or_else(|| format!("{file}: participant.speed: missing (m/s)"))?;
-    if speed <= 0.0 {
-        return Err(format!("{file}: participant.speed: must be positive, found {speed}"));
-    }
-    let gait =
-        tu::strings(p, "gait", "participant", path)?.ok_or_else(|| format!("{file}: participant.gait: missing (measured IK trials)"))?;
+    let err = |field: &str, m: &str| FormatError::new(&file, field, m);
+    let gait = f.participant.gait.as_deref().ok_or_else(|| err("participant.gait", "missing (measured IK trials)"))?;
     if gait.is_empty() {
-        return Err(format!("{file}: participant.gait: no trials"));
+        return Err(err("participant.gait", "no trials"));
     }
-    let events = tu::table(&doc, "gait_events", path)?.ok_or_else(|| format!("{file}: missing [gait_events] (heel strikes per trial)"))?;
-    for k in events.keys() {
-        if !gait.contains(k) {
-            return Err(format!("{file}: gait_events.\"{k}\": not one of participant.gait"));
-        }
+    if f.gait_events.is_none() {
+        return Err(err("gait_events", "missing [gait_events] (heel strikes per trial)"));
     }
     let mut trials = Vec::new();
-    for g in &gait {
-        let sec = format!("gait_events.\"{g}\"");
-        let e = events
-            .get(g)
-            .and_then(|v| v.as_table())
-            .ok_or_else(|| format!("{file}: {sec}: missing (left = […], right = […] heel strikes)"))?;
-        tu::check_keys(e, &["left", "right", "grf", "grf_left", "grf_right", "grf_threshold"], &sec, path)?;
-        let trial = tu::relative_to(path, g);
-        let grf = tu::string(e, "grf", &sec, path)?.map(|f| tu::relative_to(path, &f));
-        let threshold = tu::number(e, "grf_threshold", &sec, path)?.unwrap_or(crate::gait_events::DEFAULT_THRESHOLD_N);
-        if grf.is_none() && ["grf_left", "grf_right", "grf_threshold"].iter().any(|k| e.contains_key(*k)) {
-            return Err(format!("{file}: {sec}: grf_left / grf_right / grf_threshold need grf = \"FILE.mot\""));
-        }
-        let side = |k: &str| -> Result<Vec<f64>, String> {
-            if let Some(v) = e.get(k) {
-                return tu::numbers(v, &format!("{sec}.{k}"), path);
+    for g in gait {
+        let sec = format!("gait_events.\"{}\"", g.display());
+        let e = f.events(g).ok_or_else(|| err(&sec, "missing (left = […], right = […] heel strikes)"))?;
+        let trial = f.resolve(g);
+        // A typed-in list wins; else the GRF column (required by the shared validation when `grf`
+        // is given); else no heel strikes on that side.
+        let side = |list: &Option<Vec<f64>>, column: &Option<String>| -> Result<Vec<f64>, FormatError> {
+            match (list, column) {
+                (Some(l), _) => Ok(l.clone()),
+                (None, Some(col)) => grf_heel_strikes(&f, e, &trial, col).map_err(|m| err(&sec, &m)),
+                (None, None) => Ok(Vec::new()),
             }
-            let Some(grf) = &grf else { return Ok(vec![]) };
-            let col = tu::string(e, &format!("grf_{k}"), &sec, path)?
-                .ok_or_else(|| format!("{file}: {sec}.grf_{k}: missing (the GRF column under the {k} foot), or give {k} = [...]"))?;
-            let st = predgait_osim::read_storage(&trial).map_err(|e| e.to_string())?;
-            let time = st.time().ok_or_else(|| format!("{}: no 'time' column", trial.display()))?;
-            let (Some(&t0), Some(&t1)) = (time.first(), time.last()) else {
-                return Err(format!("{}: no data rows", trial.display()));
-            };
-            crate::gait_events::heel_strikes_from_grf(grf, &col, threshold, t0, t1).map_err(|err| format!("{file}: {sec}: {err}"))
         };
-        trials.push(TrialEvents { file: trial.clone(), left: side("left")?, right: side("right")? });
+        let left = side(&e.left, &e.grf_left)?;
+        let right = side(&e.right, &e.grf_right)?;
+        trials.push(TrialEvents { file: trial.clone(), left, right });
     }
-    Ok(Participant { file: path.to_path_buf(), id, speed, trials })
+    let p = f.participant;
+    Ok(Participant { file: path.to_path_buf(), id: p.id, speed: p.speed, trials })
+}
+
+/// Heel strikes within the trial's time range from column `column` of the events' GRF file.
+fn grf_heel_strikes(f: &ParticipantFile, e: &GaitEvents, trial: &Path, column: &str) -> Result<Vec<f64>, String> {
+    let grf = f.resolve(e.grf.as_deref().ok_or("grf_left / grf_right need grf = \"FILE.mot\"")?);
+    let st = predgait_osim::read_storage(trial).map_err(|e| e.to_string())?;
+    let time = st.time().ok_or_else(|| format!("{}: no 'time' column", trial.display()))?;
+    let (Some(&t0), Some(&t1)) = (time.first(), time.last()) else {
+        return Err(format!("{}: no data rows", trial.display()));
+    };
+    crate::gait_events::heel_strikes_from_grf(&grf, column, e.threshold(), t0, t1)
 }

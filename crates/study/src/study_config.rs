@@ -81,7 +81,7 @@ pub fn read_study(path: &Path) -> Result<Study, String> {
     }
     let mut participants: Vec<Participant> = Vec::new();
     for p in &plist {
-        let part = read_participant(&tu::relative_to(path, p))?;
+        let part = read_participant(&tu::relative_to(path, p)).map_err(|e| e.to_string())?;
         if participants.iter().any(|q| q.id == part.id) {
             return Err(format!("{file}: study.participants: participant id '{}' appears twice", part.id));
         }

@@ -52,10 +52,10 @@ fn heel_strikes_from_grf_match_known_onsets() {
     }
     // errors name the file, the trial and the column
     std::fs::write(dir.join("bad.toml"), toml("grf = \"walk_grf.mot\"\ngrf_left = \"plate9_vy\"\ngrf_right = \"plate1_vy\"\n")).unwrap();
-    let e = read_participant(&dir.join("bad.toml")).unwrap_err();
+    let e = read_participant(&dir.join("bad.toml")).unwrap_err().to_string();
     assert!(e.contains("bad.toml") && e.contains("walk_IK.mot") && e.contains("no column 'plate9_vy'"), "{e}");
     std::fs::write(dir.join("bad2.toml"), toml("grf = \"walk_grf.mot\"\ngrf_right = \"plate1_vy\"\n")).unwrap();
-    let e = read_participant(&dir.join("bad2.toml")).unwrap_err();
+    let e = read_participant(&dir.join("bad2.toml")).unwrap_err().to_string();
     assert!(e.contains("grf_left: missing"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
     println!("GRF onsets: 6 heel strikes within {worst:.1e} s of the known times");

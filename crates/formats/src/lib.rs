@@ -4,5 +4,7 @@
 //! the optimization crates.
 
 pub mod participant;
+pub mod study;
 
 pub use participant::{FormatError, GaitEvents, Participant, ParticipantFile};
+pub use study::StudyFile;

@@ -284,19 +284,21 @@ impl ParticipantFile {
 #[derive(Clone, Copy)]
 pub(crate) enum Context {
     Participant,
+    Study,
 }
 
 impl Context {
     fn unknown_top_level(self) -> &'static str {
         match self {
             Context::Participant => "unknown table or key (expected [participant] and optionally [gait_events])",
+            Context::Study => "unknown table or key (expected [study] and optionally [analysis])",
         }
     }
 }
 
 /// Deserialize `T` from TOML text. A syntax error is "invalid TOML: …"; a deserialization error
-/// names the field, found from the error's span in the parsed document, with serde's messages for
-/// unknown and missing keys reworded ("unknown key (known: …)", "missing (required)").
+/// names the field, found from the error's span in the parsed document, with serde's messages
+/// reworded: "unknown key (known: …)", "missing (required)", "expected …, found …".
 pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str, file: &str, context: Context) -> Result<T, FormatError> {
     let doc = toml::de::DeTable::parse(text).map_err(|e| FormatError::new(file, "", format!("invalid TOML: {e}")))?;
     let e = match toml::from_str::<T>(text) {
@@ -315,8 +317,9 @@ pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str, file: &str, 
         if path.len() == 1 {
             context.unknown_top_level().to_string()
         } else {
-            let known: Vec<&str> = message.split_once("expected one of ").map(|(_, k)| k.split(", ").collect()).unwrap_or_default();
-            let known: Vec<String> = known.iter().map(|k| k.trim_matches('`').to_string()).collect();
+            // serde: "unknown field `k`, expected one of `a`, `b`" or "…, expected `a`"
+            let known = message.split_once(", expected ").map(|(_, r)| r.strip_prefix("one of ").unwrap_or(r));
+            let known: Vec<&str> = known.map(|k| k.split(", ").map(|k| k.trim_matches('`')).collect()).unwrap_or_default();
             if known.is_empty() {
                 "unknown key".to_string()
             } else {
@@ -330,6 +333,13 @@ pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str, file: &str, 
         } else {
             "missing (required)".to_string()
         }
+    } else if let Some((found, expected)) = message
+        .strip_prefix("invalid type: ")
+        .or_else(|| message.strip_prefix("invalid value: "))
+        .and_then(|m| m.rsplit_once(", expected "))
+    {
+        // serde: "invalid type: string \"tall\", expected a number"
+        format!("expected {expected}, found {found}")
     } else {
         message.to_string()
     };
@@ -414,7 +424,7 @@ fn number<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     d.deserialize_any(NumberVisitor)
 }
 
-fn some_number<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+pub(crate) fn some_number<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     number(d).map(Some)
 }
 
@@ -554,7 +564,7 @@ mod tests {
             (BASE.replace("speed = 1.124\n", ""), "participant.speed", "missing (required)"),
             (BASE.replace("id = \"BCN_CP1\"\n", ""), "participant.id", "missing (required)"),
             ("[gait_events]\n".to_string(), "participant", "missing [participant] table"),
-            (format!("{BASE}height = \"tall\"\n"), "participant.height", "expected a number"),
+            (format!("{BASE}height = \"tall\"\n"), "participant.height", "expected a number, found string \"tall\""),
             (BASE.replace("id = \"BCN_CP1\"", "id = 4"), "participant.id", "expected a string"),
             (format!("{BASE}gait = [\"a.mot\", 3]\n"), "participant.gait[1]", "expected a file name"),
             (format!("{BASE}gait = \"a.mot\"\n"), "participant.gait", "expected an array of file names"),

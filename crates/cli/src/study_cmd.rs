@@ -26,7 +26,7 @@ pub fn run(argv: &[String]) -> Result<(), String> {
 
 fn load(args: &Args) -> Result<Study, String> {
     let p = args.positional.first().ok_or("missing STUDY.toml")?;
-    read_study(Path::new(p))
+    read_study(Path::new(p)).map_err(|e| e.to_string())
 }
 
 fn positive(args: &Args, name: &str) -> Result<Option<usize>, String> {

@@ -1,7 +1,7 @@
 //! predgait's study pipeline (seed: "Outcome measures and statistical analysis"):
 //!
 //! - configuration: [`study_config`] (the study TOML), [`participant`] (the study's part of a
-//!   participant TOML), [`toml_util`];
+//!   participant TOML), both read through `predgait-formats`;
 //! - execution: [`store`] (the result store, atomic per solve), [`executor`] (personalize / simulate
 //!   as subprocesses through their CLI contracts), [`runner`] (local workers, Slurm tasks, status),
 //!   [`slurm`] (sbatch job-array script);
@@ -32,7 +32,6 @@ pub mod spm;
 pub mod store;
 pub mod study_config;
 pub mod svg;
-pub mod toml_util;
 
 pub use error::{Sample, StatsError};
 pub use shapley::{shapley, EightModels, PairContributions, ShapleyResult};

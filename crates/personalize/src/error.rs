@@ -9,7 +9,8 @@ pub struct PersonalizeError {
     pub message: String,
 }
 
-fn field_prefix(field: &str) -> String {
+/// `"FIELD: "`, or nothing for an error about the whole file.
+pub(crate) fn field_prefix(field: &str) -> String {
     if field.is_empty() {
         String::new()
     } else {

@@ -12,28 +12,17 @@
 //! not a number, or out of range, is an error naming the file and field.
 
 use std::collections::BTreeMap;
-use std::fmt;
 use std::path::Path;
 
 /// A problem in an exam file.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {}{message}", crate::error::field_prefix(.field))]
 pub struct ExamError {
     pub file: String,
     /// Field (as written) or cell, when known.
     pub field: String,
     pub message: String,
 }
-
-impl fmt::Display for ExamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.field.is_empty() {
-            write!(f, "{}: {}", self.file, self.message)
-        } else {
-            write!(f, "{}: {}: {}", self.file, self.field, self.message)
-        }
-    }
-}
-impl std::error::Error for ExamError {}
 
 /// What kind of measurement a field holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

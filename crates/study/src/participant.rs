@@ -29,7 +29,7 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
         return Err(err("participant.gait", "no trials"));
     }
     if f.gait_events.is_none() {
-        return Err(err("gait_events", "missing [gait_events] (heel strikes per trial)"));
+        return Err(err("", "missing [gait_events] (heel strikes per trial)"));
     }
     let mut trials = Vec::new();
     for g in gait {

@@ -98,7 +98,7 @@ pub fn run(command: &StudyCommand) -> Result<(), String> {
 }
 
 fn load(arg: &StudyArg) -> Result<Study, String> {
-    read_study(&arg.study)
+    read_study(&arg.study).map_err(|e| e.to_string())
 }
 
 fn outcome_text(o: &Outcome) -> String {

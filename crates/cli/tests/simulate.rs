@@ -229,23 +229,27 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "1", "--quiet", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     check_outputs(&out, 4);
+    // settings.toml repeats every resolved value (read with its own type).
     let settings = std::fs::read_to_string(out.join("settings.toml")).unwrap();
-    for line in [
-        "coordinate_stiffness = { ankle_angle = 25 }",
-        "coordinate_damping = { ankle_angle = 2 }",
-        "remove_muscles = [\"bifemsh\"]",
-        "arm_base_joints = [\"hip\"]",
-        "knee_angle = { q = [-2, 0.1], qdot = [-20, 20], qddot = [-300, 300] }",
-        "hip_flexion_r = { qdot = [-15, 15] }",
-        "min = 0.075",
-        "soleus_r = 0.8",
-        "vasti_l = 0.5159",
-        "tib_ant_l = 0.65",
-        "tib_ant_r = 0.7",
-        "soleus_l = 0.803",
-    ] {
-        assert!(settings.contains(line), "settings.toml lacks '{line}':\n{settings}");
-    }
+    let c = written_settings(&out);
+    let sim = &c.simulation;
+    assert_eq!(sim.coordinate_stiffness.as_ref().unwrap()["ankle_angle"], 25.0);
+    assert_eq!(sim.coordinate_damping.as_ref().unwrap()["ankle_angle"], 2.0);
+    assert_eq!(sim.remove_muscles.as_deref(), Some(&["bifemsh".to_string()][..]));
+    assert_eq!(sim.arm_base_joints.as_deref(), Some(&["hip".to_string()][..]));
+    assert_eq!(sim.coordinate_bounds.as_deref(), Some("model"));
+    let knee = &c.coordinate_bounds["knee_angle"];
+    assert_eq!((knee.q, knee.qdot, knee.qddot), (Some([-2.0, 0.1]), Some([-20.0, 20.0]), Some([-300.0, 300.0])));
+    let hip = &c.coordinate_bounds["hip_flexion_r"];
+    assert_eq!((hip.q, hip.qdot, hip.qddot), (None, Some([-15.0, 15.0]), None));
+    // 0.09 m for a body of 1.8 m, at 1.5 m.
+    assert!((c.distance[0].min - 0.075).abs() < 1e-12, "{:?}", c.distance);
+    // The override and PredSim's table (MPa); the override and the default slow-twitch ratios.
+    assert_eq!(c.specific_tensions["soleus_r"], 0.8);
+    assert_eq!(c.specific_tensions["vasti_l"], 0.5159);
+    assert_eq!(c.slow_twitch_ratios["tib_ant_l"], 0.65);
+    assert_eq!(c.slow_twitch_ratios["tib_ant_r"], 0.7);
+    assert_eq!(c.slow_twitch_ratios["soleus_l"], 0.803);
     let muscles = predgait_osim::read_storage(&out.join("muscles.sto")).unwrap();
     assert!(muscles.labels.iter().all(|l| !l.contains("bifemsh")), "{:?}", muscles.labels);
     // settings.toml repeats the run without the CSV.
@@ -485,31 +489,30 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     let out = dir.join("out");
     let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "2", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    for (n, hessian, oracle) in [(2, "limited-memory", "probing"), (3, "exact", "quality-function")] {
-        let coarse = std::fs::read_to_string(out.join(format!("mesh-{n}/settings.toml"))).unwrap();
-        assert!(coarse.contains(&format!("hessian = \"{hessian}\"")) && coarse.contains("tol = 0.001\n"), "{coarse}");
-        assert!(coarse.contains("carry_inertia_correction = true\n"), "{coarse}");
-        let options: Vec<&str> = coarse.split("[ipopt.options]\n").nth(1).unwrap_or_default().lines().collect();
-        let mut sorted = options.clone();
-        sorted.sort();
+    use predgait_formats::sim_config::{Hessian, PerStage};
+    for (n, hessian, oracle) in [(2, Hessian::LimitedMemory, "probing"), (3, Hessian::Exact, "quality-function")] {
+        let coarse = written_settings(&out.join(format!("mesh-{n}")));
+        let ip = &coarse.ipopt;
+        assert_eq!((ip.hessian, ip.tol, ip.carry_inertia_correction), (Some(hessian), Some(1e-3), Some(true)), "{ip:?}");
+        let options: Vec<String> = ip.options.iter().map(|(k, v)| format!("{k} = {v}")).collect();
         let oracle = format!("mu_oracle = \"{oracle}\"");
-        assert_eq!(sorted, ["acceptable_iter = 3", "acceptable_obj_change_tol = 0.0001", &oracle, "mumps_scaling = 0"], "{coarse}");
+        assert_eq!(options, ["acceptable_iter = 3", "acceptable_obj_change_tol = 0.0001", &oracle, "mumps_scaling = 0"], "{ip:?}");
+        assert!(ip.mesh_continuation.is_none() && ip.mesh_continuation_options.is_empty(), "{ip:?}");
     }
-    let fine = std::fs::read_to_string(out.join("settings.toml")).unwrap();
-    assert!(fine.contains("hessian = \"exact\"") && fine.contains("tol = 0.0001\n"), "{fine}");
-    assert!(fine.contains("carry_inertia_correction = true\n"), "{fine}");
-    assert!(
-        fine.split("[ipopt.mesh_continuation_options]\n")
-            .next()
-            .is_some_and(|f| f.contains("mumps_scaling = 0\n") && f.contains("acceptable_iter = 12\n"))
-            && fine.contains(
-                "[ipopt.mesh_continuation_options]\nacceptable_iter = 3\nacceptable_obj_change_tol = 0.0001\nmu_oracle = [\"probing\", \"quality-function\"]\n"
-            ),
-        "{fine}"
-    );
-    assert!(
-        fine.contains("mesh_continuation_hessian = [\"limited-memory\", \"exact\"]") && fine.contains("mesh_continuation_tol = 0.001"),
-        "{fine}"
-    );
+    let fine = written_settings(&out).ipopt;
+    assert_eq!((fine.hessian, fine.tol, fine.carry_inertia_correction), (Some(Hessian::Exact), Some(1e-4), Some(true)), "{fine:?}");
+    let options: Vec<String> = fine.options.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    assert_eq!(options, ["acceptable_iter = 12", "mumps_scaling = 0"], "{fine:?}");
+    let coarse: Vec<String> = fine.mesh_continuation_options.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    assert_eq!(coarse, ["acceptable_iter = 3", "acceptable_obj_change_tol = 0.0001", "mu_oracle = [\"probing\", \"quality-function\"]"]);
+    assert_eq!(fine.mesh_continuation_hessian, Some(PerStage::Each(vec![Hessian::LimitedMemory, Hessian::Exact])));
+    assert_eq!(fine.mesh_continuation_tol, Some(1e-3));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The settings.toml a run wrote into `dir`, read as a SIM.toml.
+fn written_settings(dir: &std::path::Path) -> predgait_formats::SimConfig {
+    let file = dir.join("settings.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    predgait_formats::SimConfig::parse(&text, &file.display().to_string()).unwrap_or_else(|e| panic!("{e}\n{text}"))
 }

@@ -15,14 +15,13 @@ impl FormatError {
         FormatError { file: file.into(), field: field.into(), message: message.into() }
     }
 
-    /// A TOML parse or schema error (toml's message names the line, the
-    /// column and the key).
-    pub fn toml(file: &str, e: toml::de::Error) -> Self {
-        FormatError::new(file, "", e.to_string().trim_end().to_string())
-    }
-
-    /// A JSON parse or schema error (serde_json's message names the line and column).
-    pub fn json(file: &str, e: serde_json::Error) -> Self {
-        FormatError::new(file, "", e.to_string())
+    /// Deserialize `T` from JSON text; an error names the field (its
+    /// dotted path, e.g. `models.W.muscles.soleus_r.active_force_scale`).
+    pub fn from_json<T: serde::de::DeserializeOwned>(text: &str, file: &str) -> Result<T, FormatError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            FormatError::new(file, if path == "." { String::new() } else { path }, e.into_inner().to_string())
+        })
     }
 }

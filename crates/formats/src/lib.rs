@@ -4,10 +4,15 @@
 //! the optimization crates.
 
 pub mod error;
+pub mod participant;
 pub mod personalization;
 pub mod sim_config;
+pub mod study;
 pub mod summary;
+mod toml_read;
 
 pub use error::FormatError;
+pub use participant::{GaitEvents, Participant, ParticipantFile};
 pub use sim_config::SimConfig;
+pub use study::StudyFile;
 pub use summary::Summary;

@@ -73,7 +73,7 @@ impl PersonalizationFile {
     pub fn read(path: &Path) -> Result<PersonalizationFile, crate::FormatError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| crate::FormatError::new(&file, "", e.to_string()))?;
-        let p: PersonalizationFile = serde_json::from_str(&text).map_err(|e| crate::FormatError::json(&file, e))?;
+        let p: PersonalizationFile = crate::FormatError::from_json(&text, &file)?;
         for (v, m) in &p.models {
             for (name, mu) in &m.muscles {
                 for (k, x) in [

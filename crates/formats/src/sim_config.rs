@@ -303,7 +303,7 @@ pub struct DistanceEntry {
 impl SimConfig {
     /// Parse SIM.toml text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<SimConfig, crate::FormatError> {
-        toml::from_str(text).map_err(|e| crate::FormatError::toml(file, e))
+        crate::toml_read::from_toml(text, file, crate::toml_read::Context::Simulation)
     }
 
     /// The TOML text of these settings.

@@ -107,7 +107,7 @@ impl Summary {
     pub fn read(path: &Path) -> Result<Summary, crate::FormatError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| crate::FormatError::new(&file, "", e.to_string()))?;
-        serde_json::from_str(&text).map_err(|e| crate::FormatError::json(&file, e))
+        crate::FormatError::from_json(&text, &file)
     }
 
     /// Write `path` (pretty-printed JSON).

@@ -4,7 +4,9 @@
 use crate::contracture::{FitStatus, TARGET_TORQUE};
 use crate::error::PersonalizeError;
 use crate::pipeline::Personalization;
-use predgait_formats::personalization::{Change as FileChange, LimitTorqueOnsets, MuscleParameters, PersonalizationFile, VariantParameters};
+use predgait_formats::personalization::{
+    Change as FileChange, LimitTorqueOnsets, MuscleParameters, PersonalizationFile, VariantParameters,
+};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -21,12 +23,15 @@ impl Personalization {
                 .iter()
                 .zip(&v.params.muscles)
                 .map(|(mu, p)| {
-                    (mu.name.clone(), MuscleParameters {
-                        active_force_scale: Some(p.active_force_scale),
-                        max_isometric_force: Some(p.max_isometric_force),
-                        optimal_fiber_length: Some(p.optimal_fiber_length),
-                        tendon_slack_length: Some(p.tendon_slack_length),
-                    })
+                    (
+                        mu.name.clone(),
+                        MuscleParameters {
+                            active_force_scale: Some(p.active_force_scale),
+                            max_isometric_force: Some(p.max_isometric_force),
+                            optimal_fiber_length: Some(p.optimal_fiber_length),
+                            tendon_slack_length: Some(p.tendon_slack_length),
+                        },
+                    )
                 })
                 .collect();
             let coordinates = model

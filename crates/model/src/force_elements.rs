@@ -16,9 +16,10 @@ use crate::actuator::{ActivationCoordinateActuator, CoordinateActuator};
 use crate::contact::{
     ContactForce, HalfSpaceKinematics, HuntCrossleyMaterial, HuntCrossleySphereHalfSpace, SmoothSphereHalfSpace, SphereKinematics,
 };
+use crate::error::{merr, ModelError};
 use crate::kinematics::KinematicsData;
 use crate::math::{Scalar, Transform, Vec3};
-use crate::model::{merr, Model, ModelError};
+use crate::model::Model;
 use crate::passive::{CoordinateLimitForce, ExponentialLimitTorque, SpringGeneralizedForce};
 use predgait_osim::{ContactShape, ForceSpec, FrameRef, MotionType};
 

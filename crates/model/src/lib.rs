@@ -11,6 +11,7 @@ pub mod activation;
 pub mod actuator;
 pub mod contact;
 pub mod dynamics;
+pub mod error;
 pub mod force_elements;
 pub mod function;
 pub mod kinematics;
@@ -26,7 +27,8 @@ pub mod surrogate;
 pub mod wrap;
 mod wrap_build;
 
-pub use model::{Model, ModelError};
+pub use error::ModelError;
+pub use model::Model;
 
 use std::path::Path;
 

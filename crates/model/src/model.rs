@@ -4,31 +4,13 @@
 //! Like Pinocchio's `Model`, it is immutable after construction; algorithms
 //! are free functions over (model, workspace, state) in other modules.
 
+use crate::error::merr;
+pub use crate::error::ModelError;
 use crate::function::Function;
 use crate::math::{Mat3, Transform};
 use crate::path::{build_path, MusclePath};
 use predgait_osim::{FrameRef, JointKind, MotionType, MuscleClass, OsimModel};
 use std::collections::HashMap;
-use std::fmt;
-
-/// Error building a model from a parsed file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ModelError {
-    /// The component concerned (e.g. `joint 'knee_r'`).
-    pub component: String,
-    pub message: String,
-}
-
-impl fmt::Display for ModelError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.component, self.message)
-    }
-}
-impl std::error::Error for ModelError {}
-
-pub(crate) fn merr(component: impl Into<String>, message: impl Into<String>) -> ModelError {
-    ModelError { component: component.into(), message: message.into() }
-}
 
 /// A rigid body. Body 0 is ground.
 #[derive(Debug, Clone)]

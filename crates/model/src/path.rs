@@ -2,10 +2,11 @@
 //! or moving on bodies, wrapping over wrap objects; MTU length, lengthening
 //! speed and moment arms (OpenSim's sign: r = −∂l/∂q).
 
+use crate::error::{merr, ModelError};
 use crate::function::Function;
 use crate::kinematics::{forward_kinematics, KinematicsData, Stage};
 use crate::math::{Scalar, Transform, Vec3};
-use crate::model::{merr, Model, ModelError};
+use crate::model::Model;
 use crate::wrap::{compute_wrapped_path, PathWrapSpec as Wrap, PointSetMap, WrapMethod, WrappedPath};
 use num_dual::Dual64;
 use predgait_osim::{GeometryPathSpec, PathPointKind};

@@ -1,6 +1,6 @@
 //! Wrap objects from their file description.
+use crate::error::{merr, ModelError};
 use crate::math::Transform;
-use crate::model::{merr, ModelError};
 use crate::wrap::{Quadrant, WrapObject, WrapShape};
 use predgait_osim::{WrapObjectSpec, WrapShape as S};
 

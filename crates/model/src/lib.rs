@@ -14,6 +14,7 @@ pub mod dynamics;
 pub mod error;
 pub mod force_elements;
 pub mod function;
+pub mod geometry_path;
 pub mod kinematics;
 pub mod math;
 pub mod metabolics;
@@ -23,9 +24,9 @@ pub mod muscle_set;
 pub mod muscle_surrogate;
 pub mod passive;
 pub mod path;
+mod path_build;
 pub mod surrogate;
 pub mod wrap;
-mod wrap_build;
 
 pub use error::ModelError;
 pub use model::Model;

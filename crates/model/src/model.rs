@@ -7,8 +7,10 @@
 use crate::error::merr;
 pub use crate::error::ModelError;
 use crate::function::Function;
+use crate::geometry_path::MusclePath;
 use crate::math::{Mat3, Transform};
-use crate::path::{build_path, MusclePath};
+use crate::path_build::{build_path, build_wrap_object, NameIndex};
+use crate::wrap::WrapObject;
 use predgait_osim::{FrameRef, JointKind, MotionType, MuscleClass, OsimModel};
 use std::collections::HashMap;
 
@@ -117,7 +119,7 @@ pub struct Model {
     pub coordinates: Vec<Coordinate>,
     pub markers: Vec<Marker>,
     pub muscles: Vec<Muscle>,
-    pub wrap_objects: Vec<crate::wrap::WrapObject>,
+    pub wrap_objects: Vec<WrapObject>,
     /// The file contents this model was built from (forces, contact, …).
     pub source: OsimModel,
     body_index: HashMap<String, usize>,
@@ -302,7 +304,7 @@ impl Model {
         let body_wraps = spec.bodies.iter().flat_map(|b| b.wrap_objects.iter().map(move |w| (bi[&b.name], w)));
         for (b, w) in ground_wraps.chain(body_wraps) {
             wrap_index.insert(w.name.clone(), wrap_objects.len());
-            wrap_objects.push(crate::wrap::WrapObject::from_spec(w, b)?);
+            wrap_objects.push(build_wrap_object(w, b)?);
         }
 
         let mut model = Model {
@@ -322,7 +324,8 @@ impl Model {
         for f in &spec.forces {
             if let predgait_osim::ForceSpec::Muscle(m) = f {
                 let what = format!("muscle '{}'", m.name);
-                let path = build_path(&model, &m.path, &wrap_index, &what)?;
+                let names = NameIndex { bodies: &model.body_index, coordinates: &model.coordinate_index, wrap_objects: &wrap_index };
+                let path = build_path(&m.path, &names, &what)?;
                 let spanned = model.coordinates_spanned(&path);
                 model.muscles.push(Muscle {
                     name: m.name.clone(),
@@ -440,7 +443,7 @@ impl Model {
     /// touches (up to their common ancestor) plus those driving its
     /// conditional/moving points.
     fn coordinates_spanned(&self, path: &MusclePath) -> Vec<usize> {
-        let bodies = path.bodies(self);
+        let bodies = path.bodies(&self.wrap_objects);
         let mut common: Option<Vec<usize>> = None;
         for &b in &bodies {
             let anc = self.ancestors(b);

@@ -237,7 +237,7 @@ pub fn fit_model_surrogates(model: &Model, opts: &SurrogateOptions) -> Result<Su
                 .points
                 .iter()
                 .filter_map(|p| match &p.kind {
-                    crate::path::PointKind::Conditional { coordinate, range, .. } => {
+                    crate::geometry_path::PointKind::Conditional { coordinate, range, .. } => {
                         let i = coords.iter().position(|c| c == coordinate)?;
                         let inside: Vec<String> = range
                             .iter()

@@ -1,70 +1,18 @@
-//! Muscle–tendon paths (OpenSim GeometryPath): path points fixed, conditional
-//! or moving on bodies, wrapping over wrap objects; MTU length, lengthening
-//! speed and moment arms (OpenSim's sign: r = −∂l/∂q).
+//! Muscle–tendon path geometry (OpenSim's GeometryPath): path points in
+//! ground, wrapping over wrap objects; MTU length, lengthening speed and
+//! moment arms (OpenSim's sign: r = −∂l/∂q).
 
-use crate::error::{merr, ModelError};
-use crate::function::Function;
+pub use crate::geometry_path::{MusclePath, PathPoint, PointKind};
 use crate::kinematics::{forward_kinematics, KinematicsData, Stage};
 use crate::math::{Scalar, Transform, Vec3};
 use crate::model::Model;
-use crate::wrap::{compute_wrapped_path, PathWrapSpec as Wrap, PointSetMap, WrapMethod, WrappedPath};
+use crate::wrap::{compute_wrapped_path, PointSetMap, WrappedPath};
 use num_dual::Dual64;
-use predgait_osim::{GeometryPathSpec, PathPointKind};
-use std::collections::HashMap;
 
-/// Where a path point is, in its body's frame.
-#[derive(Debug, Clone)]
-pub enum PointKind {
-    Fixed([f64; 3]),
-    /// Active while `range[0] ≤ q[coordinate] ≤ range[1]`.
-    Conditional {
-        location: [f64; 3],
-        coordinate: usize,
-        range: [f64; 2],
-    },
-    /// Each component either a function of a coordinate or constant.
-    Moving {
-        location: [f64; 3],
-        components: Box<[Option<(usize, Function)>; 3]>,
-    },
-}
-
-#[derive(Debug, Clone)]
-pub struct PathPoint {
-    pub name: String,
-    pub body: usize,
-    pub kind: PointKind,
-}
-
-#[derive(Debug, Clone)]
-pub struct MusclePath {
-    pub points: Vec<PathPoint>,
-    pub wraps: Vec<Wrap>,
-}
-
+// The geometry methods of [`MusclePath`] live here rather than with the type:
+// they need the model's wrap objects and the kinematics, which depend on
+// `Model`, and `Model` holds the paths.
 impl MusclePath {
-    /// Bodies the path touches (points and wrap objects).
-    pub fn bodies(&self, model: &Model) -> Vec<usize> {
-        let mut b: Vec<usize> = self.points.iter().map(|p| p.body).collect();
-        b.extend(self.wraps.iter().map(|w| model.wrap_objects[w.object].body));
-        b.sort_unstable();
-        b.dedup();
-        b
-    }
-
-    /// Coordinates driving conditional or moving points.
-    pub fn driving_coordinates(&self) -> Vec<usize> {
-        let mut out = Vec::new();
-        for p in &self.points {
-            match &p.kind {
-                PointKind::Fixed(_) => {}
-                PointKind::Conditional { coordinate, .. } => out.push(*coordinate),
-                PointKind::Moving { components, .. } => out.extend(components.iter().flatten().map(|(c, _)| *c)),
-            }
-        }
-        out
-    }
-
     /// Active path points in ground, in order.
     pub fn points_in_ground<T: Scalar>(&self, q: &[T], kin: &KinematicsData<T>, out: &mut Vec<Vec3<T>>) {
         out.clear();
@@ -115,71 +63,6 @@ impl MusclePath {
         let map = PointSetMap { set_index: &set_index, set_len: self.points.len() };
         compute_wrapped_path(buf, Some(map), &self.wraps, &model.wrap_objects, &frames, &mut out)
     }
-
-    /// PathPointSet indices of the active points at `q`.
-    fn active_indices<T: Scalar>(&self, q: &[T]) -> Vec<usize> {
-        (0..self.points.len())
-            .filter(|&i| match &self.points[i].kind {
-                PointKind::Conditional { coordinate, range, .. } => {
-                    let v = q[*coordinate].re();
-                    v >= range[0] && v <= range[1]
-                }
-                _ => true,
-            })
-            .collect()
-    }
-}
-
-/// Build a path from its file description.
-pub(crate) fn build_path(
-    model: &Model,
-    spec: &GeometryPathSpec,
-    wrap_index: &HashMap<String, usize>,
-    what: &str,
-) -> Result<MusclePath, ModelError> {
-    let coord = |name: &str| model.coordinate(name).ok_or_else(|| merr(what, format!("path refers to unknown coordinate '{name}'")));
-    let mut points = Vec::new();
-    for p in &spec.points {
-        let body =
-            model.body(&p.frame.body).ok_or_else(|| merr(what, format!("path point '{}' on unknown body '{}'", p.name, p.frame.body)))?;
-        // Offsets of the point's frame are folded into the location.
-        let x = p
-            .frame
-            .offsets
-            .iter()
-            .fold(Transform::<f64>::identity(), |acc, o| acc.compose(&Transform::from_f64(o.translation, o.orientation)));
-        let fold = |l: [f64; 3]| x.apply(&Vec3::from_f64(l)).0;
-        let kind = match &p.kind {
-            PathPointKind::Fixed { location } => PointKind::Fixed(fold(*location)),
-            PathPointKind::Conditional { location, coordinate, range } => {
-                PointKind::Conditional { location: fold(*location), coordinate: coord(coordinate)?, range: *range }
-            }
-            PathPointKind::Moving { location, x: fx, y, z } => {
-                if !p.frame.offsets.is_empty() {
-                    return Err(merr(what, format!("moving path point '{}' on an offset frame is not supported", p.name)));
-                }
-                let mut comps: [Option<(usize, Function)>; 3] = [None, None, None];
-                for (k, c) in [fx, y, z].into_iter().enumerate() {
-                    if let Some((cn, f)) = c {
-                        comps[k] = Some((coord(cn)?, Function::from_spec(f).map_err(|m| merr(what, m))?));
-                    }
-                }
-                PointKind::Moving { location: *location, components: Box::new(comps) }
-            }
-        };
-        points.push(PathPoint { name: p.name.clone(), body, kind });
-    }
-    let mut wraps = Vec::new();
-    for w in &spec.wraps {
-        let object = *wrap_index.get(&w.wrap_object).ok_or_else(|| merr(what, format!("unknown wrap object '{}'", w.wrap_object)))?;
-        let method = match w.method {
-            predgait_osim::WrapMethod::Hybrid => WrapMethod::Hybrid,
-            predgait_osim::WrapMethod::Midpoint => WrapMethod::Midpoint,
-            predgait_osim::WrapMethod::Axial => WrapMethod::Axial,
-        };
-        wraps.push(Wrap { object, method, range: (w.range[0] as i32, w.range[1] as i32) });
-    }
-    Ok(MusclePath { points, wraps })
 }
 
 /// MTU lengths of all muscles at `q`.

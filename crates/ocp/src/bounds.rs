@@ -87,7 +87,7 @@ pub const PREDSIM_COORDINATE_BOUNDS: &[(&str, f64, f64, f64, f64, f64, f64)] = &
 pub fn find<'a>(rows: &'a [CoordinateBounds], coordinate: &str) -> Option<&'a CoordinateBounds> {
     rows.iter()
         .find(|r| r.coordinate == coordinate)
-        .or_else(|| rows.iter().find(|r| crate::setup::matches_unsided(coordinate, &r.coordinate)))
+        .or_else(|| rows.iter().find(|r| crate::names::matches_unsided(coordinate, &r.coordinate)))
 }
 
 /// Read a table in PredSim's CSV layout (`name,Qs_lower,Qs_upper,Qdots_lower,

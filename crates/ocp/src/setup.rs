@@ -3,6 +3,8 @@
 //! initial guess.
 
 use crate::bounds::{CoordinateBounds, CoordinateBoundsSource};
+use crate::names::flips_sign_in_mirror;
+pub use crate::names::{matches_unsided, mirror_name};
 use crate::point::{DistanceConstraint, PointDynamics};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
 use predgait_model::force_elements::{ForceElements, PassiveElement};
@@ -328,11 +330,6 @@ pub fn build(model: Model, s: &SimulationSettings) -> Result<GaitNlp, String> {
     build_with_guess(model, s, &Guess::QuasiRandom)
 }
 
-/// True when `name` is `key` or `key` with a side suffix (`_r`, `_l`).
-pub fn matches_unsided(name: &str, key: &str) -> bool {
-    name == key || name.strip_suffix("_r").or_else(|| name.strip_suffix("_l")) == Some(key)
-}
-
 /// The model without the muscles named in `removed` (exact or unsided
 /// names); an error names any entry that matches no muscle.
 pub fn remove_muscles(mut model: Model, removed: &[String]) -> Result<Model, String> {
@@ -545,22 +542,6 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     let mut nlp = GaitNlp::new(dynamics, settings, PointBounds { lo, hi }, s.final_time_bounds, Vec::new());
     nlp.pelvis_height = pelvis_height;
     Ok(nlp)
-}
-
-/// The other side's name of a sided OpenSim name (`_r` and `_l` suffixes).
-pub fn mirror_name(name: &str) -> Option<String> {
-    if let Some(base) = name.strip_suffix("_r") {
-        Some(format!("{base}_l"))
-    } else {
-        name.strip_suffix("_l").map(|base| format!("{base}_r"))
-    }
-}
-
-/// Unsided coordinates that change sign in the mirror image: out-of-plane
-/// pelvis and trunk rotations and the lateral translation (pelvis_list,
-/// pelvis_rotation, pelvis_tz, lumbar_bending, lumbar_rotation).
-fn flips_sign_in_mirror(name: &str) -> bool {
-    ["list", "rotation", "bending"].iter().any(|k| name.contains(k)) || name.ends_with("_tz")
 }
 
 /// Left/right symmetry of the states for a half gait cycle: every sided

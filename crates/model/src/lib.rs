@@ -11,8 +11,10 @@ pub mod activation;
 pub mod actuator;
 pub mod contact;
 pub mod dynamics;
+pub mod error;
 pub mod force_elements;
 pub mod function;
+pub mod geometry_path;
 pub mod kinematics;
 pub mod math;
 pub mod metabolics;
@@ -22,11 +24,12 @@ pub mod muscle_set;
 pub mod muscle_surrogate;
 pub mod passive;
 pub mod path;
+mod path_build;
 pub mod surrogate;
 pub mod wrap;
-mod wrap_build;
 
-pub use model::{Model, ModelError};
+pub use error::ModelError;
+pub use model::Model;
 
 use std::path::Path;
 

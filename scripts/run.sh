@@ -5,7 +5,8 @@
 # IPOPT iterations) written to out/demo/ (summary.json, kinematics.mot and
 # kinematics.svg, grf.mot, muscles.sto, settings.toml); then the model itself:
 # printed, evaluated at its default state, its MTU-length surrogates fitted.
-# Extra arguments are passed to `predgait simulate`.
+# Extra arguments are passed to `predgait simulate`. Installs only what the demo
+# needs (scripts/setup.sh without --tests).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

@@ -6,7 +6,7 @@
 #   scripts/slurm-local.sh status   exit 0 when the node is up
 #   scripts/slurm-local.sh env      print `export SLURM_CONF=…` for clients (sbatch, squeue, sinfo)
 #
-# Needs root and the Debian packages slurm-wlm and munge (scripts/setup.sh installs them).
+# Needs root and the Debian packages slurm-wlm and munge (scripts/setup.sh --tests installs them).
 # State, spool, logs, pidfiles and slurm.conf live in $PREDGAIT_SLURM_DIR (default /tmp/predgait-slurm).
 # Exit status 3: Slurm or munge not installed, or not root (callers skip).
 set -euo pipefail

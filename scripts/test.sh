@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
-# Run every test of the workspace (installs what it needs first).
+# Run every test of the workspace (installs what it needs first: scripts/setup.sh --tests).
+# The tests run `python3`; with the venv's bin directory first on PATH that is the venv's python,
+# which has OpenSim 4.6 (the system's python3 need not have it, and Debian's may not get it).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="${PREDGAIT_VENV:-$root/.venv}"
+[[ $venv == /* ]] || venv="$PWD/$venv"
+export PREDGAIT_VENV="$venv"
 cd "$root"
-scripts/setup.sh
+scripts/setup.sh --tests
+export PATH="$venv/bin:$PATH"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 log="$(mktemp)"

@@ -103,10 +103,10 @@ fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Gues
 }
 
 /// The README demo's problem (`examples/demo-gait9.toml`, 25 intervals): half
-/// a cycle with left/right symmetry from the quasi-random guess. (On 20
-/// intervals an AMD EPYC machine found a local optimum with the half cycle at
-/// its upper bound, 0.9 s, and twice the objective: 5264 against 2862 on 25;
-/// the path from this guess depends on the machine's rounding.)
+/// a cycle with left/right symmetry from the quasi-random guess. IPOPT's path
+/// from this guess depends on the processor's rounding: on 20 intervals one
+/// processor ends at a local optimum with the half cycle at its 0.9 s upper
+/// bound and twice the objective (docs/benchmarks.md).
 #[test]
 fn default_model_half_cycle_converges() {
     let model = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");

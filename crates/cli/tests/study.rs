@@ -214,7 +214,7 @@ fn headless(browser: &str, args: &[&str], scratch: &std::path::Path) -> (bool, S
 fn report_renders_in_headless_chromium() {
     let Some(()) = python_or_skip("report_renders_in_headless_chromium") else { return };
     let Some(browser) = chromium() else {
-        println!("SKIP report_renders_in_headless_chromium: chromium not installed (scripts/setup.sh installs it)");
+        println!("SKIP report_renders_in_headless_chromium: chromium not installed (scripts/setup.sh --tests installs it)");
         return;
     };
     let dir = scratch("report");

@@ -35,12 +35,27 @@ pub enum Command {
     Study(study_cmd::StudyCommand),
 }
 
-pub fn run(command: &Command) -> Result<(), String> {
+/// How a command that ran ended (errors are `Err`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Done: a simulation converged, a study has a converged solve per model (exit 0).
+    Done,
+    /// Ran to its end with results, but a simulation did not converge or a
+    /// study's model has no converged solve (exit 3).
+    NotConverged,
+}
+
+/// The exit codes (README, "Exit codes").
+pub const EXIT_ERROR: u8 = 2;
+pub const EXIT_NOT_CONVERGED: u8 = predgait_sim::executor::NOT_CONVERGED_EXIT as u8;
+
+pub fn run(command: &Command) -> Result<Outcome, String> {
+    let done = |r: Result<(), String>| r.map(|()| Outcome::Done);
     match command {
-        Command::Model(c) => model_cmd::run(c),
+        Command::Model(c) => done(model_cmd::run(c)),
         Command::Simulate(a) => simulate_cmd::run(a),
-        Command::Personalize(a) => personalize_cmd::run(a),
-        Command::Stats(c) => stats_cmd::run(c),
+        Command::Personalize(a) => done(personalize_cmd::run(a)),
+        Command::Stats(c) => done(stats_cmd::run(c)),
         Command::Study(c) => study_cmd::run(c),
     }
 }

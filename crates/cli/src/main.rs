@@ -17,13 +17,21 @@ fn main() -> ExitCode {
         let _ = cli::Cli::command().print_help();
         return ExitCode::SUCCESS;
     }
+    // A closed standard output (`predgait model inspect | head -1`) ends the
+    // process as it ends other Unix tools, instead of a panic in println!.
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition at start-up, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // Usage errors exit 2 (clap's), --help and --version 0.
     let args = cli::Cli::parse();
     match cli::run(&args.command) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(cli::Outcome::Done) => ExitCode::SUCCESS,
+        Ok(cli::Outcome::NotConverged) => ExitCode::from(cli::EXIT_NOT_CONVERGED),
         Err(e) => {
             eprintln!("predgait: error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(cli::EXIT_ERROR)
         }
     }
 }

@@ -47,9 +47,12 @@ pub struct SimulateArgs {
     /// Less progress output
     #[arg(long)]
     pub quiet: bool,
+    /// Replace the contents of a non-empty --out folder (otherwise refused)
+    #[arg(long)]
+    pub force: bool,
 }
 
-pub fn run(args: &SimulateArgs) -> Result<(), String> {
+pub fn run(args: &SimulateArgs) -> Result<crate::cli::Outcome, String> {
     let model = match &args.model {
         Some(p) => p.clone(),
         None => crate::model_cmd::default_model_path()?,
@@ -91,7 +94,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     let interrupt = predgait_ipopt::interrupt_flag();
     let _ = ctrlc::set_handler(move || interrupt.store(true, std::sync::atomic::Ordering::SeqCst));
     let n_guesses = guesses.len();
-    let sim = Simulation { model, settings, solve, guesses, out: args.out.clone(), jobs, personalization, quiet: args.quiet };
+    let sim =
+        Simulation { model, settings, solve, guesses, out: args.out.clone(), jobs, personalization, quiet: args.quiet, force: args.force };
     let summary = sim.run(&ChildProcess::current().map_err(|e| e.to_string())?, &Console).map_err(|e| e.to_string())?;
     if let Some(g) = &summary.selected_guess {
         let k = sim.guesses.iter().position(|x| x == g).map_or(0, |i| i + 1);
@@ -106,5 +110,5 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         summary.solve_seconds,
         sim.out.display()
     );
-    Ok(())
+    Ok(if summary.converged { crate::cli::Outcome::Done } else { crate::cli::Outcome::NotConverged })
 }

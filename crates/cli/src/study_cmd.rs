@@ -1,6 +1,7 @@
 //! `predgait study …`: the seed's eight-model study from one STUDY.toml — local runs, Slurm job
 //! arrays, progress and the analysis/report (see predgait_study for the pipeline).
 
+use crate::cli::Outcome as CliOutcome;
 use predgait_study::executor::CommandExecutor;
 use predgait_study::runner::{self, Event, Outcome};
 use predgait_study::slurm::{array_script, SlurmOptions};
@@ -87,12 +88,13 @@ pub struct CollectArgs {
     pub study: StudyArg,
 }
 
-pub fn run(command: &StudyCommand) -> Result<(), String> {
+pub fn run(command: &StudyCommand) -> Result<CliOutcome, String> {
+    let done = |r: Result<(), String>| r.map(|()| CliOutcome::Done);
     match command {
         StudyCommand::Run(a) => run_cmd(a),
-        StudyCommand::Status(a) => status_cmd(a),
+        StudyCommand::Status(a) => done(status_cmd(a)),
         StudyCommand::Task(a) => task_cmd(a),
-        StudyCommand::Submit(a) => submit_cmd(a),
+        StudyCommand::Submit(a) => done(submit_cmd(a)),
         StudyCommand::Collect(a) => collect_cmd(a),
     }
 }
@@ -113,7 +115,7 @@ fn outcome_text(o: &Outcome) -> String {
     }
 }
 
-fn run_cmd(args: &RunArgs) -> Result<(), String> {
+fn run_cmd(args: &RunArgs) -> Result<CliOutcome, String> {
     let study = load(&args.study)?;
     let exec = CommandExecutor::from_study(study.solver.as_deref())?;
     let workers = args.workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -130,11 +132,11 @@ fn run_cmd(args: &RunArgs) -> Result<(), String> {
     };
     let t = runner::run_local(&study, &exec, workers, &progress)?;
     eprintln!("{} solved, {} already finished, {} failed", t.solved, t.skipped, t.failed);
-    collect(&study)?;
+    let outcome = collect(&study)?;
     if t.failed > 0 {
         return Err(format!("{} solves failed (see {}/failed/); re-run to retry them", t.failed, study.out.display()));
     }
-    Ok(())
+    Ok(outcome)
 }
 
 fn status_cmd(args: &StatusArgs) -> Result<(), String> {
@@ -178,7 +180,7 @@ fn status_cmd(args: &StatusArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn task_cmd(args: &TaskArgs) -> Result<(), String> {
+fn task_cmd(args: &TaskArgs) -> Result<CliOutcome, String> {
     let study = load(&args.study)?;
     let index = match args.id {
         Some(i) => i,
@@ -192,7 +194,8 @@ fn task_cmd(args: &TaskArgs) -> Result<(), String> {
     println!("task {index}: {} {}", spec.id(), outcome_text(&o));
     match o {
         Outcome::Failed(e) => Err(e),
-        _ => Ok(()),
+        Outcome::Solved { converged: false, .. } => Ok(CliOutcome::NotConverged),
+        _ => Ok(CliOutcome::Done),
     }
 }
 
@@ -233,7 +236,9 @@ fn submit_cmd(args: &SubmitArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn collect(study: &Study) -> Result<(), String> {
+/// The analysis and report; NotConverged where a model of a participant has
+/// no converged solve (left out of the statistics).
+fn collect(study: &Study) -> Result<CliOutcome, String> {
     let a = predgait_study::analysis::analyse(study)?;
     let index = predgait_study::report::write_outputs(&a, &study.out)?;
     for p in &a.participants {
@@ -242,9 +247,10 @@ fn collect(study: &Study) -> Result<(), String> {
         }
     }
     println!("report: {}", index.display());
-    Ok(())
+    let complete = a.participants.iter().all(|p| p.models.iter().all(|m| m.curves.is_some()));
+    Ok(if complete { CliOutcome::Done } else { CliOutcome::NotConverged })
 }
 
-fn collect_cmd(args: &CollectArgs) -> Result<(), String> {
+fn collect_cmd(args: &CollectArgs) -> Result<CliOutcome, String> {
     collect(&load(&args.study)?)
 }

@@ -6,6 +6,10 @@ use serde_json::Value;
 use std::path::PathBuf;
 use std::process::Command;
 
+/// `predgait simulate`'s exit code for a run that ended without converging
+/// (these runs stop after a few iterations).
+const NOT_CONVERGED: i32 = 3;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -56,7 +60,7 @@ fn check_outputs(dir: &std::path::Path, n_mesh: usize) {
 fn default_model_pipeline_writes_the_contract_files() {
     let dir = std::env::temp_dir().join(format!("predgait-sim-{}", std::process::id()));
     let (code, err) = simulate(&["--mesh", "4", "--speed", "1.2", "--max-iter", "3", "--quiet", "--out", dir.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     check_outputs(&dir, 4);
     // Not converged after 3 iterations: summary.json says where the
     // Lagrangian is not stationary, leaving out the fixed variables (the
@@ -81,7 +85,7 @@ fn default_model_pipeline_writes_the_contract_files() {
         "--out",
         dir.join("again").to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     check_outputs(&dir.join("again"), 4);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -113,7 +117,7 @@ fn bcn_cp1_data_informed_pipeline() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     check_outputs(&dir, 10);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -178,7 +182,7 @@ fn several_guesses_and_a_personalized_variant() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["guesses"].as_array().unwrap().len(), 2);
     assert_eq!(s["selected_guess"], "quasi-random");
@@ -227,7 +231,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
     let out = dir.join("run");
     let (code, err) =
         simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "1", "--quiet", "--out", out.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     check_outputs(&out, 4);
     // settings.toml repeats every resolved value (read with its own type).
     let settings = std::fs::read_to_string(out.join("settings.toml")).unwrap();
@@ -262,7 +266,7 @@ fn coordinate_bounds_springs_removed_muscles_and_scaled_distances() {
         "--out",
         dir.join("again").to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     assert_eq!(
         std::fs::read_to_string(dir.join("again/settings.toml")).unwrap().lines().skip(3).collect::<Vec<_>>(),
         settings.lines().skip(3).collect::<Vec<_>>()
@@ -296,7 +300,7 @@ fn ipopt_options_pass_through_and_are_checked() {
     let cfg = dir.join("sim.toml");
     let run = |text: &str, out: &str| simulate_config(&cfg, text, &dir.join(out));
     let (code, err) = run("[ipopt.options]\nlimited_memory_max_history = 20\nbound_push = 0.001\nmu_oracle = \"loqo\"\n", "run");
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     let settings = std::fs::read_to_string(dir.join("run/settings.toml")).unwrap();
     for line in
         ["[ipopt.options]", "limited_memory_max_history = 20", "bound_push = 0.001", "mu_oracle = \"loqo\"", "hessian = \"limited-memory\""]
@@ -305,7 +309,7 @@ fn ipopt_options_pass_through_and_are_checked() {
     }
     // The exact Hessian runs through IPOPT (one iteration) and is written back.
     let (code, err) = run("[ipopt]\nhessian = \"exact\"\nlog = true\n", "exact");
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     let settings = std::fs::read_to_string(dir.join("exact/settings.toml")).unwrap();
     assert!(settings.contains("hessian = \"exact\"") && settings.contains("log = true"), "{settings}");
     // IPOPT's own log, with the exact Hessian's nonzeros.
@@ -327,9 +331,9 @@ fn ipopt_options_pass_through_and_are_checked() {
         v[0] / v[1]
     };
     let (code, err) = run("[ipopt]\nlog = true\n", "own");
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     let (code, err) = run("[ipopt]\nlog = true\nobjective_scaling = \"predsim\"\n", "predsim");
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("predsim/summary.json")).unwrap()).unwrap();
     let f = summary["objective_scaling"].as_f64().unwrap();
     assert!(f > 0.0 && f < 1.0, "{f}");
@@ -358,7 +362,7 @@ fn a_run_continues_from_an_earlier_solution() {
     let dir = std::env::temp_dir().join(format!("predgait-sim-warm-{}", std::process::id()));
     let first = dir.join("first");
     let (code, err) = simulate(&["--mesh", "4", "--speed", "1.2", "--max-iter", "5", "--quiet", "--out", first.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     assert!(first.join("solution.bin").is_file());
     // No iteration: the continued run starts at the first run's final
     // point, bit for bit (the warm-start pushes leave a point inside its
@@ -377,7 +381,7 @@ fn a_run_continues_from_an_earlier_solution() {
         "--out",
         again.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     let values = |d: &std::path::Path| {
         let b = std::fs::read(d.join("solution.bin")).unwrap();
         let nl = b.iter().position(|&c| c == b'\n').unwrap();
@@ -398,7 +402,7 @@ fn a_run_continues_from_an_earlier_solution() {
     let file = first.join("solution.bin");
     let (code, err) =
         simulate(&["--mesh", "7", "--max-iter", "0", "--guess", file.to_str().unwrap(), "--out", dir.join("finer").to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     assert!(err.contains("solution on 4 intervals, interpolated onto 7"), "{err}");
     let cfg = dir.join("full.toml");
     std::fs::write(&cfg, "[simulation]\ngait_cycle = \"half\"\n").unwrap();
@@ -431,7 +435,7 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
     std::fs::write(&cfg, "[ipopt]\nmesh_continuation = [2, 3]\n").unwrap();
     let out = dir.join("out");
     let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "2", "--out", out.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     assert!(err.contains("interpolated onto 3") && err.contains("interpolated onto 4"), "{err}");
     check_outputs(&out.join("mesh-2"), 2);
     check_outputs(&out.join("mesh-3"), 3);
@@ -488,7 +492,7 @@ fn mesh_continuation_stages_have_their_own_hessian_and_tolerance() {
     .unwrap();
     let out = dir.join("out");
     let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "2", "--out", out.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, NOT_CONVERGED, "{err}");
     use predgait_formats::sim_config::{Hessian, PerStage};
     for (n, hessian, oracle) in [(2, Hessian::LimitedMemory, "probing"), (3, Hessian::Exact, "quality-function")] {
         let coarse = written_settings(&out.join(format!("mesh-{n}")));

@@ -66,7 +66,8 @@ fn killed_study_resumes_without_redoing_finished_solves() {
     // second run: finishes the rest, redoes nothing finished
     let e = env(1);
     let e: Vec<(&str, &str)> = e.iter().map(|(k, v)| (*k, v.as_str())).collect();
-    ok(&run(&["study", "run", study.to_str().unwrap(), "--workers", "2"], &e));
+    // P2's CG converges from neither guess: the study ends with exit 3.
+    incomplete(&run(&["study", "run", study.to_str().unwrap(), "--workers", "2"], &e));
     let after = finished(&out);
     assert_eq!(after.len(), 32);
     let new_calls = logged_ids(&logs[1]);
@@ -78,7 +79,7 @@ fn killed_study_resumes_without_redoing_finished_solves() {
     // a third run has nothing to do
     let e = env(2);
     let e: Vec<(&str, &str)> = e.iter().map(|(k, v)| (*k, v.as_str())).collect();
-    ok(&run(&["study", "run", study.to_str().unwrap()], &e));
+    incomplete(&run(&["study", "run", study.to_str().unwrap()], &e));
     assert!(logged_ids(&logs[2]).is_empty());
 
     // lowest-cost converged solution per model (stand-in: the data-informed guess g1 is cheaper for

@@ -84,6 +84,7 @@ pub struct DualResidual {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageOutcome {
     pub mesh_intervals: usize,
+    /// Relative to the run's folder (`mesh-N`).
     pub folder: String,
     pub status: String,
     pub iterations: i64,
@@ -94,6 +95,7 @@ pub struct StageOutcome {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GuessOutcome {
     pub guess: String,
+    /// Relative to the run's folder (`guess-K`).
     pub folder: String,
     pub converged: bool,
     pub status: String,

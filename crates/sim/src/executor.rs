@@ -16,6 +16,11 @@ use std::io::BufRead;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
+/// The exit code of `predgait simulate` for a run that ended without
+/// converging (results written, `converged: false` in summary.json); errors
+/// exit 2, a converged run 0.
+pub const NOT_CONVERGED_EXIT: i32 = 3;
+
 pub trait Executor: Sync {
     /// Solve `job` (one guess, every stage of its mesh continuation) into
     /// `job.out`; `label` prefixes the lines it reports.
@@ -68,6 +73,8 @@ impl Executor for ChildProcess {
         if job.quiet {
             cmd.arg("--quiet");
         }
+        // The folder is this run's own (made above, holding the settings given to the child).
+        cmd.arg("--force");
         let mut child = cmd
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -91,7 +98,8 @@ impl Executor for ChildProcess {
             err.join().unwrap_or_default()
         });
         let status = child.wait().map_err(|e| SimError::Child(e.to_string()))?;
-        if !status.success() {
+        // Exit 3: the solve ran to its end without converging; its results are there.
+        if !status.success() && status.code() != Some(NOT_CONVERGED_EXIT) {
             return Err(SimError::Child(if last_err.is_empty() { format!("solver process failed ({status})") } else { last_err }));
         }
         Ok(Summary::read(&job.out.join("summary.json"))?)

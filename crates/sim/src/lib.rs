@@ -23,6 +23,7 @@
 //!     jobs: 1,
 //!     personalization: None,
 //!     quiet: false,
+//!     force: false,
 //! };
 //! let summary = sim.run(&InProcess, &Console)?;
 //! println!("{} after {} iterations: {}", summary.status, summary.iterations, summary.objective);
@@ -34,6 +35,7 @@ pub mod error;
 pub mod executor;
 pub mod job;
 pub mod mesh_solve;
+pub mod output_folder;
 pub mod personalization;
 mod plot;
 pub mod progress;

@@ -29,7 +29,13 @@ pub fn solution_file_of(guess: &str) -> Option<PathBuf> {
 /// (its variables and multipliers are read when the problem is built), or a
 /// motion file (.mot/.sto).
 pub fn load_guess(guess: &str) -> Result<Guess, SimError> {
-    if guess == "quasi-random" || solution_file_of(guess).is_some() {
+    if guess == "quasi-random" {
+        Ok(Guess::QuasiRandom)
+    } else if let Some(file) = solution_file_of(guess) {
+        // Its contents are read against the problem when it is built.
+        if !file.is_file() {
+            return Err(SimError::Problem(format!("--guess {guess}: {} not found", file.display())));
+        }
         Ok(Guess::QuasiRandom)
     } else {
         let motion = predgait_osim::read_storage(Path::new(guess)).map_err(|e| SimError::Problem(e.to_string()))?;
@@ -119,6 +125,11 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
         true
     })
     .map_err(SimError::Solver)?;
+    use predgait_ipopt::SolveStatus::{InvalidOption, InvalidProblemDefinition, NotEnoughDegreesOfFreedom};
+    if matches!(r.status, InvalidOption | InvalidProblemDefinition | NotEnoughDegreesOfFreedom) {
+        // IPOPT refused the problem or an option before iterating: an error, not a result.
+        return Err(SimError::Solver(format!("IPOPT refused the problem: {} (an option in [ipopt.options]?)", r.status)));
+    }
     // Interrupted: keep the best iterate seen.
     let x = if r.status.is_success() { r.x.clone() } else { r.best_x.clone().or(r.last_iterate.clone()).unwrap_or(r.x.clone()) };
     // IPOPT's final primal–dual point (also when stopped), to continue from.
@@ -150,11 +161,13 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
             note(&format!("  {g:12.4e}  {v}"));
         }
     }
+    let objective = nlp.objective(&x);
     let summary = Summary {
-        converged: r.status.is_success(),
+        // A NaN objective is no optimum, whatever IPOPT's status.
+        converged: r.status.is_success() && objective.is_finite(),
         status: r.status.to_string(),
         iterations: i64::from(r.iterations),
-        objective: nlp.objective(&x),
+        objective,
         cost_terms: cost_terms(&nlp, &x).into_iter().map(|(k, v)| (k, v.as_f64().unwrap_or(f64::NAN))).collect(),
         speed: s.speed,
         gait_cycle_duration: tf,

@@ -6,6 +6,7 @@ use crate::error::SimError;
 use crate::executor::Executor;
 use crate::job::Job;
 use crate::mesh_solve::{load_guess, solve_on_mesh};
+use crate::output_folder::OutputFolder;
 use crate::personalization::PersonalizationChoice;
 use crate::progress::Progress;
 use crate::solve_settings::SolveSettings;
@@ -31,6 +32,9 @@ pub struct Simulation {
     pub jobs: usize,
     pub personalization: Option<PersonalizationChoice>,
     pub quiet: bool,
+    /// Replace what `out` holds (otherwise a non-empty `out` is refused;
+    /// [`crate::output_folder`]).
+    pub force: bool,
 }
 
 /// The files of the selected guess's solve that become the run's results.
@@ -45,7 +49,9 @@ impl Simulation {
     /// Solve: one guess here (its coarse stages by `exec`), several each by
     /// `exec` into `out/guess-K/` (`jobs` at a time), the selected solve's
     /// files copied into `out`. Returns the summary written to
-    /// `out/summary.json`.
+    /// `out/summary.json`. The results appear in `out` when the run ended
+    /// (converged or not); a run that fails leaves `out` as it was
+    /// ([`crate::output_folder`]).
     pub fn run(&self, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
         if self.guesses.is_empty() {
             return Err(SimError::Problem("no initial guess given".into()));
@@ -54,7 +60,15 @@ impl Simulation {
         for g in &self.guesses {
             load_guess(g)?;
         }
-        std::fs::create_dir_all(&self.out).map_err(|e| SimError::io(&self.out, e))?;
+        let folder = OutputFolder::prepare(&self.out, self.force, &self.guesses)?;
+        let staged = Simulation { out: folder.staging().to_path_buf(), ..self.clone() };
+        let summary = staged.run_in(exec, progress)?;
+        folder.commit()?;
+        Ok(summary)
+    }
+
+    /// [`Simulation::run`] writing straight into `out`.
+    fn run_in(&self, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
         fn job<'a>(sim: &'a Simulation, i: usize, out: &'a Path) -> Job<'a> {
             Job {
                 model: &sim.model,
@@ -108,7 +122,7 @@ impl Simulation {
             .zip(&dirs)
             .map(|((v, g), d)| GuessOutcome {
                 guess: g.clone(),
-                folder: d.display().to_string(),
+                folder: d.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
                 converged: v.converged,
                 status: v.status.clone(),
                 objective: v.objective,
@@ -144,7 +158,7 @@ pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> R
         let v = exec.solve(&job.with(&coarse, &coarse_ip, &from, &dir), &format!("[mesh {n}] "), progress)?;
         stages.push(StageOutcome {
             mesh_intervals: n,
-            folder: dir.display().to_string(),
+            folder: format!("mesh-{n}"),
             status: v.status,
             iterations: v.iterations,
             solve_seconds: v.solve_seconds,

@@ -20,6 +20,7 @@ pub mod error;
 pub mod executor;
 pub mod gait_cycle;
 pub mod gait_events;
+pub mod inputs;
 pub mod participant;
 pub mod predicted;
 pub mod report;

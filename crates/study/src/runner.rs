@@ -6,7 +6,7 @@ use crate::store::{make_record, plan, simulate_args, SolveSpec, Store, PERSONALI
 use crate::study_config::Study;
 use predgait_formats::Summary;
 use serde_json::{json, Value};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -55,27 +55,55 @@ fn last_line(path: &std::path::Path) -> String {
     std::fs::read_to_string(path).unwrap_or_default().lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("").trim().to_string()
 }
 
-/// The settings a finished solve must match for a re-run to reuse it.
-fn settings(study: &Study, s: &SolveSpec) -> Value {
-    let p = study.participants.iter().find(|p| p.id == s.participant);
-    json!({
+/// The settings a finished solve must match for a re-run to reuse it: the study's settings and the
+/// contents of every input file ([`crate::inputs`]).
+fn settings(study: &Study, s: &SolveSpec) -> Result<Value, String> {
+    let p = study.participants.iter().find(|p| p.id == s.participant).ok_or_else(|| format!("unknown participant {}", s.participant))?;
+    let measured = crate::study_config::absolute(&p.trials[0].file);
+    let inputs = crate::inputs::solve_inputs(study, &p.file, &study.guesses[s.guess], &measured)?;
+    Ok(json!({
         "guess": study.guesses[s.guess].label(),
         "mesh": study.mesh,
         "config": study.config.as_ref().map(|c| c.display().to_string()),
         "max_iter": study.max_iter,
-        "speed": p.map(|p| p.speed),
+        "speed": p.speed,
         "pass_personalization": study.pass_personalization,
-    })
+        "inputs": inputs,
+    }))
+}
+
+/// The message refusing a result whose inputs or settings changed.
+fn stale(what: &Path, recorded: &Value, now: &Value) -> String {
+    let digests = |v: &Value| -> crate::inputs::Digests {
+        v["inputs"]
+            .as_object()
+            .map(|m| m.iter().map(|(k, v)| (k.clone(), v.as_str().unwrap_or("").to_string())).collect())
+            .unwrap_or_default()
+    };
+    let files = crate::inputs::changed(&digests(recorded), &digests(now));
+    let why = if files.is_empty() {
+        format!("other settings ({recorded}) than the study now asks ({now})")
+    } else {
+        format!("inputs since changed: {}", files.join(", "))
+    };
+    format!("{}: finished with {why}; use a new study.out folder (or remove that result)", what.display())
 }
 
 /// Personalize a participant unless done: `personalize PARTICIPANT.toml --out DIR`, staged and
 /// renamed into `personalized/<id>/` when every model file is there.
 pub fn ensure_personalized(study: &Study, store: &Store, exec: &dyn Executor, participant: &str) -> Result<PathBuf, String> {
     let target = store.personalized_dir(participant);
-    if target.join(PERSONALIZED_MARK).is_file() {
+    let p = study.participants.iter().find(|p| p.id == participant).ok_or_else(|| format!("unknown participant {participant}"))?;
+    let inputs = json!({ "inputs": crate::inputs::personalization_inputs(&p.file)? });
+    let mark = target.join(PERSONALIZED_MARK);
+    if mark.is_file() {
+        let text = std::fs::read_to_string(&mark).map_err(|e| format!("{}: {e}", mark.display()))?;
+        let recorded: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+        if recorded != inputs {
+            return Err(stale(&target, &recorded, &inputs));
+        }
         return Ok(target);
     }
-    let p = study.participants.iter().find(|p| p.id == participant).ok_or_else(|| format!("unknown participant {participant}"))?;
     let staged = store.stage(&format!("personalize-{participant}"))?;
     let args = vec![
         "personalize".to_string(),
@@ -98,7 +126,7 @@ pub fn ensure_personalized(study: &Study, store: &Store, exec: &dyn Executor, pa
             ));
         }
     }
-    std::fs::write(staged.join(PERSONALIZED_MARK), "").map_err(|e| e.to_string())?;
+    std::fs::write(staged.join(PERSONALIZED_MARK), inputs.to_string()).map_err(|e| e.to_string())?;
     store.commit(&staged, &target)?;
     Ok(target)
 }
@@ -123,14 +151,10 @@ fn read_summary(dir: &std::path::Path) -> Result<Summary, String> {
 /// Run one solve unless finished. Errors are problems of the study itself (bad store, changed
 /// settings); a failing solver is an [`Outcome::Failed`].
 pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpec) -> Result<Outcome, String> {
-    let want = settings(study, s);
+    let want = settings(study, s)?;
     if let Some(rec) = store.record(s)? {
         if rec["settings"] != want {
-            return Err(format!(
-                "{}: finished with other settings ({}) than the study now asks ({want}); use a new study.out folder",
-                store.solve_dir(s).display(),
-                rec["settings"]
-            ));
+            return Err(stale(&store.solve_dir(s), &rec["settings"], &want));
         }
         return Ok(Outcome::Skipped);
     }

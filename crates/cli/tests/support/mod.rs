@@ -61,6 +61,9 @@ pub fn write_trial(path: &Path, seed: f64) {
 /// Participants P1…Pn (each with its own synthetic trial) and a study using the stand-in solver.
 pub fn write_study(dir: &Path, n: usize, models: Option<&[&str]>) -> PathBuf {
     let mut list = Vec::new();
+    // The participants' model: the stand-in solver never reads it, but the study takes its
+    // contents into each result's inputs.
+    std::fs::write(dir.join("generic.osim"), "<OpenSimDocument/>\n").unwrap();
     for k in 1..=n {
         let id = format!("P{k}");
         write_trial(&dir.join(format!("{id}_IK.mot")), k as f64);
@@ -101,6 +104,13 @@ pub fn run(args: &[&str], env: &[(&str, &str)]) -> Output {
 pub fn ok(o: &Output) -> String {
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(o.status.success(), "predgait failed ({}):\nstdout:\n{out}\nstderr:\n{}", o.status, String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+/// A study command that ran to its end but left a model without a converged solve: exit 3.
+pub fn incomplete(o: &Output) -> String {
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(o.status.code(), Some(3), "predgait ({}):\nstdout:\n{out}\nstderr:\n{}", o.status, String::from_utf8_lossy(&o.stderr));
     out
 }
 

@@ -115,6 +115,9 @@ def simulate(argv):
     if log:
         with open(log, "a") as f:
             f.write(f"simulate {participant} {model} {o['guess']} {out}\n")
+    # predgait simulate's exit code for a solve that ran without converging.
+    if not converged:
+        sys.exit(3)
 
 
 if __name__ == "__main__":

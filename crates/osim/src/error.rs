@@ -1,10 +1,9 @@
 //! Errors of the OpenSim file readers: every error names the file, the line
 //! and the element path it comes from.
 
-use std::fmt;
-
-/// A problem in an OpenSim file.
-#[derive(Debug, Clone, PartialEq)]
+/// A problem in an OpenSim file, shown as `file:line: element: message`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}:{line}: {}{message}", element_prefix(element))]
 pub struct OsimError {
     /// File name (or `<string>` when parsed from memory).
     pub file: String,
@@ -16,16 +15,12 @@ pub struct OsimError {
     pub message: String,
 }
 
-impl fmt::Display for OsimError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.element.is_empty() {
-            write!(f, "{}:{}: {}", self.file, self.line, self.message)
-        } else {
-            write!(f, "{}:{}: {}: {}", self.file, self.line, self.element, self.message)
-        }
+fn element_prefix(element: &str) -> String {
+    if element.is_empty() {
+        String::new()
+    } else {
+        format!("{element}: ")
     }
 }
-
-impl std::error::Error for OsimError {}
 
 pub type Result<T> = std::result::Result<T, OsimError>;

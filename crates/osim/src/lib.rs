@@ -5,12 +5,14 @@
 //! model from an [`OsimModel`].
 
 pub mod error;
+pub mod input;
 pub mod read;
 pub mod spec;
 pub mod storage;
 mod xml;
 
 pub use error::{OsimError, Result};
+pub use input::read_text_file;
 pub use read::{parse_function, parse_osim, read_osim};
 pub use spec::*;
 pub use storage::{parse_storage, read_storage, write_storage, Storage};

@@ -1,7 +1,7 @@
 //! Reader of OpenSim `.osim` model files, versions 3.x (`Version="30000"`,
 //! joints nested in bodies) and 4.x (JointSet with offset frames).
 
-use crate::error::{OsimError, Result};
+use crate::error::Result;
 use crate::spec::*;
 use crate::xml::{Ctx, El};
 use std::collections::HashSet;
@@ -9,25 +9,14 @@ use std::path::Path;
 
 /// Read and parse an `.osim` file.
 pub fn read_osim(path: &Path) -> Result<OsimModel> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| OsimError {
-        file: file.clone(),
-        line: 0,
-        element: String::new(),
-        message: format!("cannot read file: {e}"),
-    })?;
-    parse_osim(&text, &file)
+    let text = crate::input::read_text_file(path, crate::input::MAX_OSIM_BYTES)?;
+    parse_osim(&text, &path.display().to_string())
 }
 
 /// Parse a standalone function element, e.g. `<SimmSpline><x>…</x><y>…</y></SimmSpline>`.
 pub fn parse_function(xml: &str, file: &str) -> Result<FunctionSpec> {
     let text = xml.replace("::", "__");
-    let doc = roxmltree::Document::parse(&text).map_err(|e| OsimError {
-        file: file.to_string(),
-        line: e.pos().row,
-        element: String::new(),
-        message: format!("malformed XML: {e}"),
-    })?;
+    let doc = crate::input::parse_xml(&text, file)?;
     let ctx = Ctx::new(file.to_string(), &doc);
     read_function(&ctx.root())
 }
@@ -90,10 +79,7 @@ pub fn parse_osim(text: &str, file: &str) -> Result<OsimModel> {
     // `HuntCrossleyForce::ContactParametersSet` as element names, which are not
     // valid namespaced XML names; rename them (same length, so positions hold).
     let text = text.replace("::", "__");
-    let doc = roxmltree::Document::parse(&text).map_err(|e| {
-        let pos = e.pos();
-        OsimError { file: file.to_string(), line: pos.row, element: String::new(), message: format!("malformed XML: {e}") }
-    })?;
+    let doc = crate::input::parse_xml(&text, file)?;
     let ctx = Ctx::new(file.to_string(), &doc);
     let root = ctx.root();
     if root.tag() != "OpenSimDocument" {
@@ -136,6 +122,8 @@ struct Reader<'a, 'i> {
     name: String,
     gravity: Option<[f64; 3]>,
     bodies: Vec<BodySpec>,
+    /// The element of each body (same order as `bodies`), for errors.
+    body_els: Vec<El<'a, 'i>>,
     ground_wraps: Vec<WrapObjectSpec>,
     joints: Vec<RawJoint<'a, 'i>>,
     /// Global offset frames: name → (parent path, offset, element).
@@ -246,7 +234,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         }
         let mass = b.f64_or("mass", 1.0)?;
         if mass < 0.0 {
-            return Err(b.err(format!("negative mass {mass}")));
+            return Err(b.child("mass").unwrap_or_else(|| b.clone()).err(format!("negative mass {mass}")));
         }
         let mass_center = b.vec3_or("mass_center", [0.0; 3])?;
         let inertia = if version >= 40000 {
@@ -255,8 +243,13 @@ impl<'a, 'i> Reader<'a, 'i> {
             let g = |t: &str| b.f64_or(t, 0.0);
             [g("inertia_xx")?, g("inertia_yy")?, g("inertia_zz")?, g("inertia_xy")?, g("inertia_xz")?, g("inertia_yz")?]
         };
+        if let Err(m) = check_inertia(&inertia) {
+            let at = if version >= 40000 { b.child("inertia") } else { b.child("inertia_xx") };
+            return Err(at.unwrap_or_else(|| b.clone()).err(m));
+        }
         let wraps = self.parse_wrap_set(b)?;
         self.bodies.push(BodySpec { name: name.clone(), mass, mass_center, inertia, wrap_objects: wraps });
+        self.body_els.push(b.clone());
         self.read_body_components(b)?;
         if version < 40000 {
             if let Some(jw) = b.child("Joint") {
@@ -608,6 +601,8 @@ impl<'a, 'i> Reader<'a, 'i> {
             });
         }
 
+        self.check_massless_subtrees(&joints)?;
+
         let mut markers = Vec::new();
         let mut contact_geometry = Vec::new();
         for p in &self.pending {
@@ -679,6 +674,105 @@ impl<'a, 'i> Reader<'a, 'i> {
             constraints: self.constraints,
         })
     }
+}
+
+impl<'a, 'i> Reader<'a, 'i> {
+    /// Refuse a moving joint whose child subtree (the child body and every
+    /// body below it) has neither mass nor inertia: its coordinates then
+    /// have no inertia, the mass matrix is singular and the dynamics
+    /// residual does not depend on their accelerations (Simbody likewise
+    /// refuses a massless terminal body on a non-weld mobilizer; its
+    /// articulated-body inertia would be singular). A massless body is fine
+    /// when welded, with locked coordinates, or carrying massive children.
+    fn check_massless_subtrees(&self, joints: &[JointSpec]) -> Result<()> {
+        let index = |name: &str| self.bodies.iter().position(|b| b.name == name);
+        // children[k]: bodies whose joint's parent frame is on body k.
+        let mut children = vec![Vec::new(); self.bodies.len()];
+        for j in joints {
+            if let (Some(p), Some(c)) = (index(&j.parent.body), index(&j.child.body)) {
+                children[p].push(c);
+            }
+        }
+        let has_inertia = |k: usize| {
+            let b = &self.bodies[k];
+            b.mass > 0.0 || b.inertia.iter().any(|&v| v != 0.0)
+        };
+        for j in joints {
+            if j.coordinates.iter().all(|c| c.locked) {
+                continue;
+            }
+            let Some(root) = index(&j.child.body) else { continue };
+            // Iterative walk with a visited set: a malformed file may loop.
+            let mut seen = vec![false; self.bodies.len()];
+            let mut stack = vec![root];
+            let mut inertial = false;
+            while let Some(k) = stack.pop() {
+                if std::mem::replace(&mut seen[k], true) {
+                    continue;
+                }
+                if has_inertia(k) {
+                    inertial = true;
+                    break;
+                }
+                stack.extend(children[k].iter().copied());
+            }
+            if !inertial {
+                let b = &self.body_els[root];
+                return Err(b.child("mass").unwrap_or_else(|| b.clone()).err(format!(
+                    "body '{}' and the bodies below it have zero mass and inertia, but joint '{}' moves it \
+                     (coordinates {}): the equations of motion would be singular; give it a mass or weld it",
+                    self.bodies[root].name,
+                    j.name,
+                    j.coordinates.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Check a body's inertia about its mass center (Ixx Iyy Izz Ixy Ixz Iyz):
+/// a physical inertia matrix is symmetric (by construction from the six
+/// values) positive semi-definite, i.e. its principal moments are ≥ 0
+/// (relative tolerance 1e-9 × the largest entry, for rounding in files); a
+/// negative moment makes the mass matrix indefinite. The triangle inequality
+/// of the principal moments (I₁ + I₂ ≥ I₃), which a rigid body also obeys, is
+/// not enforced: models OpenSim loads violate it slightly (the toes of
+/// Falisse et al. 2022's PredSim model), and it does not make the problem
+/// singular.
+fn check_inertia(i: &[f64; 6]) -> std::result::Result<(), String> {
+    let [xx, yy, zz, xy, xz, yz] = *i;
+    let m = principal_moments(xx, yy, zz, xy, xz, yz);
+    let scale = i.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if m[0] < -1e-9 * scale {
+        return Err(format!(
+            "inertia is not positive semi-definite: principal moments {:.6e}, {:.6e}, {:.6e} (a moment is negative)",
+            m[0], m[1], m[2]
+        ));
+    }
+    Ok(())
+}
+
+/// Eigenvalues of a symmetric 3×3 matrix, ascending (closed form: Smith
+/// 1961, "Eigenvalues of a symmetric 3 × 3 matrix", Commun. ACM 4(4)).
+fn principal_moments(xx: f64, yy: f64, zz: f64, xy: f64, xz: f64, yz: f64) -> [f64; 3] {
+    let p1 = xy * xy + xz * xz + yz * yz;
+    let mut e = if p1 == 0.0 {
+        [xx, yy, zz]
+    } else {
+        let q = (xx + yy + zz) / 3.0;
+        let p2 = (xx - q).powi(2) + (yy - q).powi(2) + (zz - q).powi(2) + 2.0 * p1;
+        let p = (p2 / 6.0).sqrt();
+        let (a, b, c) = ((xx - q) / p, (yy - q) / p, (zz - q) / p);
+        let (d, e, f) = (xy / p, xz / p, yz / p);
+        let det = a * (b * c - f * f) - d * (d * c - f * e) + e * (d * f - b * e);
+        let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+        let e1 = q + 2.0 * p * phi.cos();
+        let e3 = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+        [e1, 3.0 * q - e1 - e3, e3]
+    };
+    e.sort_by(f64::total_cmp);
+    e
 }
 
 fn expected_coordinate_count(k: &JointKind) -> Option<usize> {
@@ -1000,30 +1094,61 @@ fn read_muscle(f: &El, applies_force: bool) -> Result<MuscleSpec> {
         MuscleClass::Millard2012Equilibrium => (0.01, 0.04),
         MuscleClass::DeGrooteFregly2016 => (0.015, 0.06),
     };
+    // A value that must be positive, located at its own element when given.
+    let positive_at = |el: &El, tag: &str, d: f64| -> Result<f64> {
+        let v = el.f64_or(tag, d)?;
+        if v <= 0.0 {
+            return Err(el.child(tag).unwrap_or_else(|| el.clone()).err(format!("must be positive, found {v}")));
+        }
+        Ok(v)
+    };
+    let non_negative = |tag: &str, d: f64| -> Result<f64> {
+        let v = f.f64_or(tag, d)?;
+        if v < 0.0 {
+            return Err(f.child(tag).unwrap_or_else(|| f.clone()).err(format!("must not be negative, found {v}")));
+        }
+        Ok(v)
+    };
+    // Strains at one normalized force divide the curves' arguments
+    // (Thelen 2003 eq. 1–2; De Groote et al. 2016 eq. S1–S2): 0 or negative
+    // gives infinite or reversed forces.
     let curve_strain = |curve: &str, d: f64| -> Result<f64> {
         match f.child(curve) {
-            Some(c) => c.f64_or("strain_at_one_norm_force", d),
+            Some(c) => positive_at(&c, "strain_at_one_norm_force", d),
             None => Ok(d),
         }
     };
     let (tendon_strain, passive_strain, damping, width) = match class {
-        MuscleClass::Thelen2003 => (Some(f.f64_or("FmaxTendonStrain", 0.04)?), Some(f.f64_or("FmaxMuscleStrain", 0.6)?), None, None),
+        MuscleClass::Thelen2003 => (Some(pos("FmaxTendonStrain", 0.04)?), Some(pos("FmaxMuscleStrain", 0.6)?), None, None),
         MuscleClass::Millard2012Equilibrium => (
             Some(curve_strain("TendonForceLengthCurve", 0.049)?),
             Some(curve_strain("FiberForceLengthCurve", 0.7)?),
-            Some(f.f64_or("fiber_damping", 0.1)?),
+            Some(non_negative("fiber_damping", 0.1)?),
             None,
         ),
         MuscleClass::DeGrooteFregly2016 => (
-            Some(f.f64_or("tendon_strain_at_one_norm_force", 0.049)?),
-            Some(f.f64_or("passive_fiber_strain_at_one_norm_force", 0.6)?),
-            Some(f.f64_or("fiber_damping", 0.0)?),
-            Some(f.f64_or("active_force_width_scale", 1.0)?),
+            Some(pos("tendon_strain_at_one_norm_force", 0.049)?),
+            Some(pos("passive_fiber_strain_at_one_norm_force", 0.6)?),
+            Some(non_negative("fiber_damping", 0.0)?),
+            Some(pos("active_force_width_scale", 1.0)?),
         ),
     };
     let pennation = f.f64_or("pennation_angle_at_optimal", 0.0)?;
     if !(0.0..std::f64::consts::FRAC_PI_2).contains(&pennation) {
-        return Err(f.err(format!("pennation_angle_at_optimal {pennation} is outside [0, pi/2)")));
+        return Err(f
+            .child("pennation_angle_at_optimal")
+            .unwrap_or_else(|| f.clone())
+            .err(format!("pennation_angle_at_optimal {pennation} is outside [0, pi/2)")));
+    }
+    // An activation is a fraction of the maximal excitation (OpenSim's
+    // activation bounds are within [0, 1]); 5 would be read as a state
+    // beyond every bound of the problem.
+    let default_activation = f.f64_or("default_activation", if class == MuscleClass::DeGrooteFregly2016 { 0.5 } else { 0.05 })?;
+    if !(0.0..=1.0).contains(&default_activation) {
+        return Err(f
+            .child("default_activation")
+            .unwrap_or_else(|| f.clone())
+            .err(format!("default_activation must be in [0, 1], found {default_activation}")));
     }
     Ok(MuscleSpec {
         name,
@@ -1041,13 +1166,13 @@ fn read_muscle(f: &El, applies_force: bool) -> Result<MuscleSpec> {
         fiber_damping: damping,
         active_force_width_scale: width,
         ignore_tendon_compliance: f.bool_or("ignore_tendon_compliance", false)?,
-        default_activation: f.f64_or("default_activation", if class == MuscleClass::DeGrooteFregly2016 { 0.5 } else { 0.05 })?,
+        default_activation,
         activation_dynamics_smoothing: match class {
-            MuscleClass::DeGrooteFregly2016 => Some(f.f64_or("activation_dynamics_smoothing", 0.1)?),
+            MuscleClass::DeGrooteFregly2016 => Some(pos("activation_dynamics_smoothing", 0.1)?),
             _ => None,
         },
         default_normalized_tendon_force: match class {
-            MuscleClass::DeGrooteFregly2016 => Some(f.f64_or("default_normalized_tendon_force", 0.5)?),
+            MuscleClass::DeGrooteFregly2016 => Some(non_negative("default_normalized_tendon_force", 0.5)?),
             _ => None,
         },
         path: read_geometry_path(&f.req("GeometryPath")?)?,

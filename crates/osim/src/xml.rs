@@ -2,14 +2,15 @@
 //! so that every value read can produce an error naming where it came from.
 
 use crate::error::{OsimError, Result};
-use std::rc::Rc;
 
-/// An element together with its context (file name, element path).
+/// An element together with its context (file name). Its element path
+/// (`Model/ForceSet/…/Thelen2003Muscle[soleus_r]`) is built only for an
+/// error, from the node's ancestors: building it for every element read
+/// would cost memory quadratic in the nesting depth.
 #[derive(Clone)]
 pub struct El<'a, 'input> {
     pub node: roxmltree::Node<'a, 'input>,
     pub ctx: &'a Ctx<'input>,
-    path: Rc<str>,
 }
 
 /// Per-document context.
@@ -24,8 +25,7 @@ impl<'input> Ctx<'input> {
     }
 
     pub fn root<'a>(&'a self) -> El<'a, 'input> {
-        let node = self.doc.root_element();
-        El { node, ctx: self, path: Rc::from(node.tag_name().name()) }
+        El { node: self.doc.root_element(), ctx: self }
     }
 
     pub fn line_of(&self, node: roxmltree::Node) -> u32 {
@@ -45,18 +45,29 @@ impl<'a, 'input> El<'a, 'input> {
         self.ctx.line_of(self.node)
     }
 
+    /// The element path from the document's root element, each element as
+    /// `tag` or `tag[name]` when it has a non-empty `name` attribute.
+    pub fn path(&self) -> String {
+        let mut segments: Vec<String> = self
+            .node
+            .ancestors()
+            .filter(|n| n.is_element())
+            .map(|n| match n.attribute("name") {
+                Some(name) if !name.is_empty() => format!("{}[{name}]", n.tag_name().name()),
+                _ => n.tag_name().name().to_string(),
+            })
+            .collect();
+        segments.reverse();
+        segments.join("/")
+    }
+
     /// An error located at this element.
     pub fn err(&self, message: impl Into<String>) -> OsimError {
-        OsimError { file: self.ctx.file.clone(), line: self.line(), element: self.path.to_string(), message: message.into() }
+        OsimError { file: self.ctx.file.clone(), line: self.line(), element: self.path(), message: message.into() }
     }
 
     fn wrap(&self, node: roxmltree::Node<'a, 'input>) -> El<'a, 'input> {
-        let tag = node.tag_name().name();
-        let p = match node.attribute("name") {
-            Some(n) if !n.is_empty() => format!("{}/{}[{}]", self.path, tag, n),
-            _ => format!("{}/{}", self.path, tag),
-        };
-        El { node, ctx: self.ctx, path: Rc::from(p) }
+        El { node, ctx: self.ctx }
     }
 
     /// Child elements in document order.

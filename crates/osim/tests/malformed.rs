@@ -219,3 +219,69 @@ fn missing_file() {
     assert!(e.to_string().contains("/nonexistent/model.osim"), "{e}");
     assert!(e.to_string().contains("cannot read"), "{e}");
 }
+
+#[test]
+fn model_values_that_would_give_nan_later() {
+    // Inertia with a negative principal moment (diagonal positive, products too large).
+    let m = expect_err(
+        &model(&[("<inertia>0.1 0.02 0.1 0 0 0</inertia>", "<inertia>0.1 0.02 0.1 0.5 0 0</inertia>")]),
+        &["Body[femur]/inertia", "not positive semi-definite"],
+    );
+    assert!(m.starts_with("tiny.osim:15:"), "{m}");
+    expect_err(&model(&[("<inertia>1 1 1 0 0 0</inertia>", "<inertia>-1 1 1 0 0 0</inertia>")]), &["Body[pelvis]/inertia"]);
+    expect_err(&model(&[("<mass>5</mass>", "<mass>-5</mass>")]), &["Body[femur]/mass", "negative mass"]);
+    // A massless, inertia-less leaf body moved by a joint: singular.
+    expect_err(
+        &model(&[("<mass>5</mass>", "<mass>0</mass>"), ("<inertia>0.1 0.02 0.1 0 0 0</inertia>", "<inertia>0 0 0 0 0 0</inertia>")]),
+        &["Body[femur]/mass", "zero mass and inertia", "joint 'hip'", "hip_flexion"],
+    );
+    // Massless with inertia, or massless with a massive child, is fine.
+    parse_osim(&model(&[("<mass>5</mass>", "<mass>0</mass>")]), "tiny.osim").unwrap();
+    parse_osim(
+        &model(&[("<mass>10</mass>", "<mass>0</mass>"), ("<inertia>1 1 1 0 0 0</inertia>", "<inertia>0 0 0 0 0 0</inertia>")]),
+        "tiny.osim",
+    )
+    .unwrap();
+    let mus = |tag: &str, v: &str| {
+        model(&[(
+            "<tendon_slack_length>0.1</tendon_slack_length>",
+            &format!("<tendon_slack_length>0.1</tendon_slack_length><{tag}>{v}</{tag}>"),
+        )])
+    };
+    expect_err(&mus("default_activation", "5"), &["Thelen2003Muscle[iliacus]/default_activation", "[0, 1]", "5"]);
+    expect_err(&mus("FmaxTendonStrain", "0"), &["iliacus]/FmaxTendonStrain", "must be positive"]);
+    expect_err(&mus("FmaxMuscleStrain", "-0.1"), &["iliacus]/FmaxMuscleStrain", "must be positive"]);
+    expect_err(&mus("pennation_angle_at_optimal", "1.5708"), &["iliacus]/pennation_angle_at_optimal", "outside"]);
+    expect_err(
+        &model(&[("<max_isometric_force>1000</max_isometric_force>", "<max_isometric_force>-1000</max_isometric_force>")]),
+        &["iliacus]/max_isometric_force", "must be positive"],
+    );
+}
+
+#[test]
+fn deep_nesting_is_refused_quickly() {
+    // 10 000 nested MultiplierFunctions used to take memory quadratic in the depth.
+    let n = 10_000;
+    let xml = format!(
+        "{}<Constant><value>1</value></Constant>{}",
+        "<MultiplierFunction><scale>1</scale><function>".repeat(n),
+        "</function></MultiplierFunction>".repeat(n)
+    );
+    let start = std::time::Instant::now();
+    let e = predgait_osim::parse_function(&xml, "deep.xml").unwrap_err().to_string();
+    assert!(e.starts_with("deep.xml:1:") && e.contains("nested more than 256"), "{e}");
+    assert!(start.elapsed().as_secs_f64() < 2.0);
+    // Moderate nesting still reads.
+    let xml = format!(
+        "{}<Constant><value>2</value></Constant>{}",
+        "<MultiplierFunction><scale>1</scale><function>".repeat(50),
+        "</function></MultiplierFunction>".repeat(50)
+    );
+    predgait_osim::parse_function(&xml, "ok.xml").unwrap();
+}
+
+#[test]
+fn devices_are_not_models() {
+    let e = predgait_osim::read_osim(std::path::Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(e.starts_with("/dev/zero:") && e.contains("not a regular file"), "{e}");
+}

@@ -3,7 +3,7 @@
 //! initial guess.
 
 use crate::bounds::{CoordinateBounds, CoordinateBoundsSource};
-use crate::names::flips_sign_in_mirror;
+use crate::names::{flips_sign_in_mirror, unknown_name};
 pub use crate::names::{matches_unsided, mirror_name};
 use crate::point::{DistanceConstraint, PointDynamics};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
@@ -112,6 +112,13 @@ pub struct SimulationSettings {
     /// coordinates without a row, or a row's missing bounds, follow the
     /// .osim range and the factors below.
     pub coordinate_bounds: Vec<CoordinateBounds>,
+    /// Coordinates named by the user's rows of `coordinate_bounds` (a
+    /// configuration's `[coordinate_bounds.NAME]` overrides, the rows of a
+    /// CSV table it names): each must be a coordinate of the model (exact or
+    /// unsided name), else building the problem fails naming it. PredSim's
+    /// default rows are not listed: that table legitimately has rows for
+    /// coordinates a given model lacks (arms, MTP). Default: none.
+    pub user_coordinate_bounds: Vec<String>,
     /// Velocity bounds: ± factor × range of motion (rad/s, m/s).
     pub velocity_bound_factor: f64,
     /// Acceleration bounds: ± factor × range of motion.
@@ -182,6 +189,7 @@ impl Default for SimulationSettings {
             final_time_bounds: [0.1, 2.0],
             activation_bounds: [0.05, 1.0],
             coordinate_bounds: CoordinateBoundsSource::PredSim.rows(),
+            user_coordinate_bounds: Vec::new(),
             velocity_bound_factor: 10.0,
             acceleration_bound_factor: 155.0,
             pelvis_height_factors: [0.5, 1.2],
@@ -304,6 +312,13 @@ pub fn standing_pelvis_height(model: &Model, forces: &ForceElements) -> Option<f
 /// Build the NLP with its initial guess (see [`Guess`]); pelvis height
 /// bounds are factors of the guess's mean pelvis height.
 pub fn build_with_guess(model: Model, s: &SimulationSettings, guess: &Guess) -> Result<GaitNlp, String> {
+    if let Guess::Motion(m, file) = guess {
+        // A motion whose header does not say inDegrees is in radians
+        // (OpenSim's rule); refuse one whose angles are clearly degrees.
+        let rotational: Vec<&str> =
+            model.coordinates.iter().filter(|c| c.motion_type == MotionType::Rotational).map(|c| c.name.as_str()).collect();
+        m.check_radians(file, &rotational).map_err(|e| e.to_string())?;
+    }
     let forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
     let ty = vertical_coordinate(&model);
     let height = match (guess, ty) {
@@ -333,9 +348,10 @@ pub fn build(model: Model, s: &SimulationSettings) -> Result<GaitNlp, String> {
 /// The model without the muscles named in `removed` (exact or unsided
 /// names); an error names any entry that matches no muscle.
 pub fn remove_muscles(mut model: Model, removed: &[String]) -> Result<Model, String> {
+    let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
     for r in removed {
-        if !model.muscles.iter().any(|m| matches_unsided(&m.name, r)) {
-            return Err(format!("remove_muscles: the model has no muscle '{r}' (nor '{r}_r'/'{r}_l')"));
+        if !names.iter().any(|m| matches_unsided(m, r)) {
+            return Err(unknown_name("remove_muscles", "muscle", r, &format!("nor '{r}_r'/'{r}_l'"), &names));
         }
     }
     model.muscles.retain(|m| !removed.iter().any(|r| matches_unsided(&m.name, r)));
@@ -345,6 +361,7 @@ pub fn remove_muscles(mut model: Model, removed: &[String]) -> Result<Model, Str
 /// Per-coordinate values from (name, value) settings by exact or unsided
 /// name; an error names an entry that matches no coordinate.
 fn per_coordinate(model: &Model, entries: &[(String, f64)], what: &str, values: &mut [f64]) -> Result<(), String> {
+    let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
     for (key, v) in entries {
         let mut any = false;
         for (i, c) in model.coordinates.iter().enumerate() {
@@ -354,13 +371,48 @@ fn per_coordinate(model: &Model, entries: &[(String, f64)], what: &str, values: 
             }
         }
         if !any {
-            return Err(format!("{what}: the model has no coordinate '{key}' (nor '{key}_r'/'{key}_l')"));
+            return Err(unknown_name(what, "coordinate", key, &format!("nor '{key}_r'/'{key}_l'"), &names));
+        }
+    }
+    Ok(())
+}
+
+/// Every name in the settings that must match the model does, checked
+/// before any work (surrogate fitting takes seconds): a setting naming a
+/// muscle or coordinate the model lacks — a typo, or settings or a
+/// personalization made for another model — is an error naming the setting,
+/// the name and close names, never silently ignored. (`remove_muscles`,
+/// `coordinate_damping` and `coordinate_stiffness` are checked where applied.)
+fn check_setting_names(model: &Model, s: &SimulationSettings) -> Result<(), String> {
+    let muscles: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+    let coordinates: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    for name in &s.user_coordinate_bounds {
+        if !coordinates.iter().any(|c| matches_unsided(c, name)) {
+            return Err(unknown_name("coordinate_bounds", "coordinate", name, &format!("nor '{name}_r'/'{name}_l'"), &coordinates));
+        }
+    }
+    // Prefixes are checked against the model's muscles before
+    // `remove_muscles` (scaling a removed muscle is harmless).
+    for (prefix, _) in &s.tendon_stiffness_scale {
+        if !muscles.iter().any(|m| m.starts_with(prefix.as_str())) {
+            return Err(unknown_name("tendon_stiffness_scale", "muscle", prefix, "no muscle name starts with it", &muscles));
+        }
+    }
+    for o in &s.muscle_overrides {
+        if !muscles.contains(&o.muscle.as_str()) {
+            return Err(unknown_name("personalization (muscle parameters)", "muscle", &o.muscle, "exact name", &muscles));
+        }
+    }
+    for o in &s.limit_torque_onsets {
+        if !coordinates.contains(&o.coordinate.as_str()) {
+            return Err(unknown_name("personalization (limit torques)", "coordinate", &o.coordinate, "exact name", &coordinates));
         }
     }
     Ok(())
 }
 
 fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>) -> Result<GaitNlp, String> {
+    check_setting_names(&model, s)?;
     let model = remove_muscles(model, &s.removed_muscles)?;
     let fx = forward_coordinate(&model)?;
     let surrogates = fit_model_surrogates(&model, &SurrogateOptions { tolerance: s.surrogate_tolerance, ..Default::default() })

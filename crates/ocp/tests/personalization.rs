@@ -64,3 +64,23 @@ fn unknown_names_are_errors() {
     let e = build(model(), &s).err().unwrap();
     assert!(e.contains("no coordinate 'elbow'"), "{e}");
 }
+
+#[test]
+fn unknown_names_list_close_names() {
+    let m = model();
+    let e = build(m.clone(), &SimulationSettings { tendon_stiffness_scale: vec![("solues".into(), 0.5)], ..settings() }).err().unwrap();
+    assert!(e.starts_with("tendon_stiffness_scale:") && e.contains("'solues'") && e.contains("soleus_r"), "{e}");
+    let e = build(m.clone(), &SimulationSettings { user_coordinate_bounds: vec!["knee_angel".into()], ..settings() }).err().unwrap();
+    assert!(e.starts_with("coordinate_bounds:") && e.contains("'knee_angel'") && e.contains("knee_angle_r"), "{e}");
+    let e = build(m.clone(), &SimulationSettings { coordinate_damping: vec![("ankle_angel".into(), 1.0)], ..settings() }).err().unwrap();
+    assert!(e.contains("coordinate_damping") && e.contains("ankle_angle_r"), "{e}");
+    let e = build(m.clone(), &SimulationSettings { removed_muscles: vec!["bifmsh".into()], ..settings() }).err().unwrap();
+    assert!(e.contains("remove_muscles") && e.contains("bifemsh_r"), "{e}");
+    let s = SimulationSettings { muscle_overrides: vec![MuscleOverride { muscle: "soleus".into(), ..Default::default() }], ..settings() };
+    let e = build(m.clone(), &s).err().unwrap();
+    assert!(e.contains("no muscle 'soleus'") && e.contains("soleus_r"), "{e}");
+    // PredSim's default table has rows this model lacks (arms, mtp): fine;
+    // a user row for a coordinate the model has, sided or not, is fine.
+    let s = SimulationSettings { user_coordinate_bounds: vec!["knee_angle".into(), "pelvis_tilt".into()], ..settings() };
+    build(m, &s).unwrap();
+}

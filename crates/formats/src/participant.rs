@@ -122,10 +122,16 @@ impl GaitEvents {
     }
 }
 
+/// Longest id: file names made of it (`<id>__<model>__g<k>.json`, …) stay within the 255 bytes
+/// file systems allow.
+pub const MAX_ID_LEN: usize = 64;
+
 /// Ids name folders of the study's result store and personalized files: letters, digits, `_`,
-/// `-`, `.` only, not empty and not starting with `.`.
+/// `-`, `.` only, not empty, not starting with `.` (so never `..` or a hidden file), at most
+/// [`MAX_ID_LEN`] characters. Without `/` or `\` an id is one path component: joined to an output
+/// folder it stays inside it.
 pub fn valid_id(id: &str) -> bool {
-    !id.is_empty() && !id.starts_with('.') && id.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+    !id.is_empty() && id.len() <= MAX_ID_LEN && !id.starts_with('.') && id.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
 }
 
 /// `p` relative to the folder `dir` unless absolute.
@@ -188,7 +194,10 @@ impl ParticipantFile {
         let p = &self.participant;
         let field = |k: &str| format!("participant.{k}");
         if !valid_id(&p.id) {
-            return err(field("id"), format!("'{}' may contain only letters, digits, '_', '-', '.' (not first)", p.id));
+            return err(
+                field("id"),
+                format!("'{}' may contain only letters, digits, '_', '-', '.' (not first), at most {MAX_ID_LEN} characters", p.id),
+            );
         }
         for (k, v) in [("model", &p.model), ("geo_model", &p.geo_model), ("exam", &p.exam)] {
             if v.as_ref().is_some_and(|v| v.as_os_str().is_empty()) {
@@ -471,7 +480,8 @@ mod tests {
             assert!(valid_id(id), "{id}");
             parse(&BASE.replace("BCN_CP1", id)).unwrap();
         }
-        for id in ["", ".hidden", "P 1", "a/b", "é"] {
+        let long = "x".repeat(MAX_ID_LEN + 1);
+        for id in ["", ".hidden", "P 1", "a/b", "é", "..", "../../x/pwn", "/abs/pwn", "a\\b", &long] {
             assert!(!valid_id(id), "{id}");
             let e = error(&BASE.replace("BCN_CP1", id));
             assert_eq!(e.field, "participant.id", "{e}");

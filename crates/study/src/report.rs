@@ -47,6 +47,10 @@ pub fn write_outputs(a: &StudyAnalysis, out: &Path) -> Result<std::path::PathBuf
     write(&adir.join("analysis.json"), &serde_json::to_string_pretty(&a.to_json()).map_err(|e| e.to_string())?)?;
     write_csvs(a, &adir)?;
     for p in &a.participants {
+        // The id names the page; a plain name keeps it inside report/ (read_study checks the same).
+        if !crate::participant::valid_id(&p.id) || p.id.eq_ignore_ascii_case("index") {
+            return Err(format!("participant id '{}' cannot name a report page", p.id));
+        }
         write(&rdir.join(format!("{}.html", p.id)), &participant_page(a, p))?;
     }
     let index = rdir.join("index.html");

@@ -2,7 +2,10 @@
 //! that need only the file; format and example there and in README.md) plus the participants read
 //! (ids distinct), the files named checked (guess files, `config`), relative paths resolved
 //! against the study file and made absolute (Slurm tasks run in another working directory).
-//! `measured` is the participant's first gait trial (a data-informed guess, as the seed's).
+//! `measured` is the participant's first gait trial (a data-informed guess, as the seed's). Every
+//! participant's gait trials and heel-strike events are checked here too
+//! ([`crate::participant::read_participant`]), so a study with bad measured data is refused before
+//! its first solve rather than when the analysis cuts the gait cycles.
 
 use crate::participant::{read_participant, Participant};
 use predgait_formats::participant::relative_to;
@@ -63,6 +66,15 @@ pub fn read_study(path: &Path) -> Result<Study, FormatError> {
         let part = read_participant(&relative_to(dir, p))?;
         if participants.iter().any(|q| q.id == part.id) {
             return Err(err("participants", format!("participant id '{}' appears twice", part.id)));
+        }
+        // Ids name store folders and report pages (checked by the participant file: one plain
+        // path component); `index` would be the report's index.html.
+        if part.id.eq_ignore_ascii_case("index") {
+            return Err(FormatError::new(
+                part.file.display().to_string(),
+                "participant.id",
+                "'index' is reserved (the study report's index.html)",
+            ));
         }
         participants.push(part);
     }

@@ -25,6 +25,9 @@ pub fn run(a: &PersonalizeArgs) -> Result<(), String> {
     }
     let p = personalize(&part, &opts).map_err(|e| e.to_string())?;
     let written = p.write(&a.out).map_err(|e| e.to_string())?;
+    for w in &p.warnings {
+        eprintln!("warning: {w}");
+    }
     for n in &p.notes {
         eprintln!("note: {n}");
     }

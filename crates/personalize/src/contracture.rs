@@ -159,7 +159,16 @@ pub struct Contractures {
     pub notes: Vec<String>,
 }
 
+/// The exam fields the contracture rules read (canonical names without the `_r`/`_l` suffix).
+pub const EXAM_FIELDS: [&str; 8] =
+    ["duncan_ely", "prom_knext", "pf_deficit", "prom_anklepf", "prom_ankledf90", "prom_ankledf0", "prom_poplbi", "prom_popluni"];
+
 fn field(exam: &ClinicalExam, name: &str) -> Option<Source> {
+    // Keeps EXAM_FIELDS (the known fields of unknown-field warnings) in step with the rules.
+    debug_assert!(
+        EXAM_FIELDS.iter().any(|f| canonical(name).strip_suffix(['r', 'l']).and_then(|s| s.strip_suffix('_')) == Some(f)),
+        "{name}"
+    );
     let f = exam.fields.get(&canonical(name))?;
     Some(Source { exam_field: f.original.clone(), exam_value: f.value? })
 }

@@ -21,8 +21,8 @@ pub mod torque;
 pub mod weakness;
 
 pub use error::PersonalizeError;
-pub use exam::{read_exam, ClinicalExam, ExamError, ExamField, FieldKind};
+pub use exam::{read_exam, ClinicalExam, ExamError, ExamField, FieldKind, UnknownField};
 pub use participant::{read_participant, Participant};
-pub use pipeline::{personalize, Change, Options, Personalization, Variant, VARIANTS};
+pub use pipeline::{known_exam_fields, personalize, Change, Options, Personalization, Variant, VARIANTS};
 pub use tables::read_tables;
 pub use weakness::{mmt_scale_factor, seed_muscle_groups, weakness_factors, MuscleGroup, Weakness, SEED_GROUPS};

@@ -4,6 +4,7 @@
 use crate::contracture::{FitStatus, TARGET_TORQUE};
 use crate::error::PersonalizeError;
 use crate::pipeline::Personalization;
+use predgait_formats::participant::valid_id;
 use predgait_formats::personalization::{
     Change as FileChange, LimitTorqueOnsets, MuscleParameters, PersonalizationFile, VariantParameters,
 };
@@ -65,6 +66,9 @@ impl Personalization {
         let mut s = String::new();
         let _ = writeln!(s, "# Personalization of {} ({})", self.participant.id, self.participant.source.display());
         let _ = writeln!(s, "\n## Notes");
+        for w in &self.warnings {
+            let _ = writeln!(s, "- warning: {w}");
+        }
         for n in &self.notes {
             let _ = writeln!(s, "- {n}");
         }
@@ -114,8 +118,18 @@ impl Personalization {
         format!("{}_{variant}.osim", self.participant.id)
     }
 
-    /// Write the eight models, `personalization.json` and `changes.md` into `dir`.
+    /// Write the eight models, `personalization.json` and `changes.md` into `dir`. The file names
+    /// start with the participant id, which is checked to be a plain name (letters, digits, `_`,
+    /// `-`, `.`; see [`valid_id`]) so no file lands outside `dir`.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, PersonalizeError> {
+        let id = &self.participant.id;
+        if !valid_id(id) {
+            return Err(PersonalizeError::new(
+                self.participant.source.display().to_string(),
+                "participant.id",
+                format!("'{id}' may contain only letters, digits, '_', '-', '.' (not first): it names the output files"),
+            ));
+        }
         let fail = |p: &Path, e: std::io::Error| PersonalizeError::new(p.display().to_string(), "", format!("cannot write: {e}"));
         std::fs::create_dir_all(dir).map_err(|e| fail(dir, e))?;
         let mut written = Vec::new();

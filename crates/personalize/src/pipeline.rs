@@ -18,7 +18,7 @@
 use crate::contracture::{self, ContractureMuscles, Contractures, TypicalRanges};
 use crate::deformity::geo_weakness_ratio;
 use crate::error::PersonalizeError;
-use crate::exam::{read_exam, ClinicalExam};
+use crate::exam::{canonical, read_exam, recorded_fields, ClinicalExam};
 use crate::names::split_side;
 use crate::osim_edit::OsimText;
 use crate::participant::Participant;
@@ -26,6 +26,7 @@ use crate::scaling::{scale_lengths, scale_to_mass};
 use crate::torque::ParamSet;
 use crate::weakness::{seed_muscle_groups, weakness_factors, MuscleGroup, Weakness};
 use predgait_model::Model;
+use std::collections::BTreeSet;
 
 /// The eight models, in the seed's order.
 pub const VARIANTS: [&str; 8] = ["GEN", "W", "C", "G", "WC", "WG", "CG", "WCG"];
@@ -82,6 +83,30 @@ pub struct Personalization {
     pub variants: Vec<Variant>,
     pub changes: Vec<Change>,
     pub notes: Vec<String>,
+    /// Problems worth a look that do not stop the personalization (unknown exam fields); they
+    /// head the notes of `changes.md`.
+    pub warnings: Vec<String>,
+}
+
+/// Every exam field predgait knows (canonical names, both sides): those the weakness groups of
+/// `opts` and the contracture rules read, and the recorded-but-unused fields of the sheets.
+pub fn known_exam_fields(opts: &Options) -> BTreeSet<String> {
+    let stems =
+        opts.groups.iter().flat_map(|g| g.exam_fields.iter().map(|f| canonical(f))).chain(contracture::EXAM_FIELDS.map(String::from));
+    let mut known: BTreeSet<String> = stems.flat_map(|f| [format!("{f}_r"), format!("{f}_l")]).collect();
+    known.extend(recorded_fields());
+    known
+}
+
+/// The warnings of the exam's unknown fields.
+fn unknown_field_warnings(exam: &ClinicalExam, opts: &Options) -> Vec<String> {
+    exam.unknown_fields(&known_exam_fields(opts))
+        .into_iter()
+        .map(|u| {
+            let hint = u.nearest.map(|n| format!(" (nearest known field: {n})")).unwrap_or_default();
+            format!("{}: exam field '{}' is not one predgait knows, ignored{hint}", exam.source, u.original)
+        })
+        .collect()
 }
 
 fn load(text: &OsimText) -> Result<Model, PersonalizeError> {
@@ -126,6 +151,7 @@ fn write_muscles(text: &mut OsimText, model: &Model, p: &ParamSet) -> Result<(),
 pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization, PersonalizeError> {
     let mut notes = Vec::new();
     let exam = read_exam(&part.exam)?;
+    let warnings = unknown_field_warnings(&exam, opts);
     // GEN: the participant's model, scaled to the participant's mass if it differs.
     let src_text = OsimText::read(&part.model)?;
     let src = load(&src_text)?;
@@ -312,5 +338,6 @@ pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization
         variants,
         changes,
         notes,
+        warnings,
     })
 }

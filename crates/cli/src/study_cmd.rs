@@ -3,7 +3,7 @@
 
 use predgait_study::executor::CommandExecutor;
 use predgait_study::runner::{self, Event, Outcome};
-use predgait_study::slurm::{array_script, SlurmOptions};
+use predgait_study::slurm::{array_script, job_name, SlurmOptions};
 use predgait_study::store::plan;
 use predgait_study::study_config::{read_study, Study};
 use std::path::PathBuf;
@@ -204,17 +204,19 @@ fn submit_cmd(args: &SubmitArgs) -> Result<(), String> {
     let n = plan(&study).len();
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate the predgait executable: {e}"))?;
     let dir = study.out.join("slurm");
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let o = SlurmOptions {
-        job_name: format!("predgait-{}", study.name.replace(|c: char| !c.is_ascii_alphanumeric() && c != '-' && c != '_', "_")),
+        job_name: job_name(&study.name),
         partition: args.partition.clone(),
         time: args.time.clone(),
         cpus_per_task: args.cpus_per_task.unwrap_or(1),
         max_parallel: args.max_parallel,
     };
     let study_file = predgait_study::study_config::absolute(&study.file);
+    // Checked before anything is written.
+    let text = array_script(&exe, &study_file, n, &dir, &o).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let script = dir.join("array.sbatch");
-    std::fs::write(&script, array_script(&exe, &study_file, n, &dir, &o)).map_err(|e| format!("{}: {e}", script.display()))?;
+    std::fs::write(&script, text).map_err(|e| format!("{}: {e}", script.display()))?;
     println!("wrote {} ({n} array tasks)", script.display());
     if args.no_submit {
         return Ok(());

@@ -84,18 +84,25 @@ pub fn normalize_cycle(time: &[f64], values: &[f64], t0: f64, t1: f64) -> Vec<f6
     (0..CYCLE_NODES).map(|i| interp(time, values, t0 + (t1 - t0) * i as f64 / (CYCLE_NODES - 1) as f64)).collect()
 }
 
-/// Gait cycles between consecutive heel strikes of one side, checked against the trial's time range.
-pub fn cycles(trial: &Trial, side: Side, heel_strikes: &[f64], what: &str) -> Result<Vec<(f64, f64)>, String> {
+/// Check one side's heel strikes against a trial: finite, within the trial's time range and
+/// strictly increasing. The message names the side, the trial and the offending times.
+pub fn check_heel_strikes(trial: &Trial, side: Side, heel_strikes: &[f64]) -> Result<(), String> {
     let file = trial.file.display();
-    let (first, last) = (trial.time[0], *trial.time.last().unwrap());
+    let (first, last) = (trial.time[0], *trial.time.last().expect("a trial has at least two samples"));
     for &t in heel_strikes {
         if !t.is_finite() || t < first - TIME_EPS || t > last + TIME_EPS {
-            return Err(format!("{what}: {} heel strike at {t} s is outside the trial {file} ({first} … {last} s)", side.name()));
+            return Err(format!("{} heel strike at {t} s is outside the trial {file} ({first} … {last} s)", side.name()));
         }
     }
     if heel_strikes.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(format!("{what}: {} heel strikes must be strictly increasing, found {heel_strikes:?}", side.name()));
+        return Err(format!("{} heel strikes must be strictly increasing, found {heel_strikes:?}", side.name()));
     }
+    Ok(())
+}
+
+/// Gait cycles between consecutive heel strikes of one side, checked against the trial's time range.
+pub fn cycles(trial: &Trial, side: Side, heel_strikes: &[f64], what: &str) -> Result<Vec<(f64, f64)>, String> {
+    check_heel_strikes(trial, side, heel_strikes).map_err(|e| format!("{what}: {e}"))?;
     Ok(heel_strikes.windows(2).map(|w| (w[0], w[1])).collect())
 }
 

@@ -49,6 +49,9 @@ pub fn resolve(config: &SimConfig, path: &Path) -> Result<(SimulationSettings, S
         })
         .collect::<Result<Vec<_>, FormatError>>()?;
     predgait_ocp::bounds::merge(&mut s.coordinate_bounds, &overrides);
+    // Rows typed in the config must name the model's coordinates (checked when the problem is
+    // built); a table (PredSim's, or a CSV in its layout) may have rows for others.
+    s.user_coordinate_bounds = config.coordinate_bounds.keys().cloned().collect();
     for (m, &v) in &config.specific_tensions {
         // MPa in the file (PredSim's unit), Pa in the settings.
         override_row(&mut s.specific_tensions, m, c.positive(v, &format!("specific_tensions.{m}"))? * 1e6);
@@ -463,7 +466,7 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         coordinate_stiffness: (!s.coordinate_stiffness.is_empty()).then(|| map(&s.coordinate_stiffness)),
         remove_muscles: (!s.removed_muscles.is_empty()).then(|| s.removed_muscles.clone()),
         arm_base_joints: s.arm_base_joints.clone(),
-        coordinate_bounds: Some("model".into()),
+        coordinate_bounds: Some(if predsim_based(&s.coordinate_bounds) { "predsim" } else { "model" }.into()),
         predsim_limit_torques: Some(s.predsim_limit_torques),
         tendon_stiffness: s.tendon_stiffness,
         tendon_stiffness_scale: (!s.tendon_stiffness_scale.is_empty()).then(|| map(&s.tendon_stiffness_scale)),
@@ -535,9 +538,7 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         contact,
         weights,
         ipopt,
-        coordinate_bounds: s
-            .coordinate_bounds
-            .iter()
+        coordinate_bounds: table_rows(&s.coordinate_bounds)
             .map(|r| (r.coordinate.clone(), BoundsRow { q: r.q, qdot: r.qdot, qddot: r.qddot }))
             .collect(),
         // Pa in the settings, MPa in the file.
@@ -557,6 +558,20 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
             })
             .collect(),
     }
+}
+
+/// The rows begin with PredSim's table (in its order, values possibly changed).
+fn predsim_based(rows: &[CoordinateBounds]) -> bool {
+    let table = CoordinateBoundsSource::PredSim.rows();
+    rows.len() >= table.len() && rows.iter().zip(&table).all(|(r, t)| r.coordinate == t.coordinate)
+}
+
+/// The rows settings.toml writes as `[coordinate_bounds.NAME]`: over PredSim's
+/// table, those that differ from it or extend it (the config's own rows);
+/// otherwise every row (with `coordinate_bounds = "model"`).
+fn table_rows(rows: &[CoordinateBounds]) -> impl Iterator<Item = &CoordinateBounds> {
+    let table = if predsim_based(rows) { CoordinateBoundsSource::PredSim.rows() } else { Vec::new() };
+    rows.iter().enumerate().filter(move |(i, r)| table.get(*i) != Some(*r)).map(|(_, r)| r)
 }
 
 fn toml_value(v: &OptionValue) -> toml::Value {
@@ -657,6 +672,22 @@ mod tests {
             assert_eq!(e.field, key, "{text}: {e}");
             assert!(e.to_string().starts_with("SIM.toml: "), "{e}");
         }
+    }
+
+    /// Over PredSim's table, settings.toml writes only the config's own rows,
+    /// and those are the rows checked against the model.
+    #[test]
+    fn coordinate_bound_rows_typed_in_the_config_are_the_checked_ones() {
+        let (s, ip) = resolve_text("[coordinate_bounds.knee_angle_r]\nq = [-2.0, 0.1]\n").unwrap();
+        assert_eq!(s.user_coordinate_bounds, ["knee_angle_r"]);
+        let c = to_config(&s, &ip);
+        assert_eq!(c.simulation.coordinate_bounds.as_deref(), Some("predsim"));
+        assert_eq!(c.coordinate_bounds.keys().collect::<Vec<_>>(), ["knee_angle_r"]);
+        let (again, _) = resolve(&c, Path::new("settings.toml")).unwrap();
+        assert_eq!(again.coordinate_bounds, s.coordinate_bounds);
+        let (plain, _) = resolve_text("").unwrap();
+        assert!(plain.user_coordinate_bounds.is_empty());
+        assert!(to_config(&plain, &ip).coordinate_bounds.is_empty());
     }
 
     #[test]

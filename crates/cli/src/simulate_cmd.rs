@@ -71,6 +71,12 @@ pub fn run(args: &SimulateArgs) -> Result<crate::cli::Outcome, String> {
     };
     // Ranges checked by clap's value parsers (crate::cli).
     if let Some(v) = args.speed {
+        if v > predgait_sim::config::MAX_SPEED {
+            return Err(format!(
+                "--speed: expected a walking or running speed of at most {} m/s, found {v}",
+                predgait_sim::config::MAX_SPEED
+            ));
+        }
         settings.speed = v;
     }
     if let Some(n) = args.mesh {

@@ -204,3 +204,35 @@ fn a_study_notices_an_input_edited_in_place() {
     assert!(err.contains("inputs since changed") && err.contains("P1.toml"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A personalization applied to a model it was not made for (its muscle
+/// parameters differ from the model's, or it names muscles the model lacks),
+/// and speeds no one walks at, are refused before anything is written.
+#[test]
+fn a_personalization_for_another_model_and_impossible_speeds_are_refused() {
+    let dir = sandbox("foreign-personalization");
+    let pj = dir.join("personalization.json");
+    // gait9dof18musc's soleus_r does not have F_max 2500 N.
+    for (json, expect) in [
+        (
+            r#"{"models": {"W": {"muscles": {"soleus_r": {"active_force_scale": 0.3, "max_isometric_force": 2500.0}}}}}"#,
+            "models.W.muscles.soleus_r.max_isometric_force: 2500 but",
+        ),
+        (r#"{"models": {"W": {"muscles": {"soleus_long_r": {"active_force_scale": 0.3}}}}}"#, "has no muscle 'soleus_long_r'"),
+    ] {
+        std::fs::write(&pj, json).unwrap();
+        let out = dir.join("out");
+        let (code, err) = short_run(&out, &["--personalization", pj.to_str().unwrap(), "--variant", "W"]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("personalization.json") && err.contains(expect), "{err}");
+        assert!(!out.exists());
+    }
+    let cfg = dir.join("sim.toml");
+    std::fs::write(&cfg, "[simulation]\nspeed = 1000.0\n").unwrap();
+    for extra in [&["--config", cfg.to_str().unwrap()][..], &["--speed", "1000"][..]] {
+        let (code, err) = short_run(&dir.join("fast"), extra);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("at most 12 m/s") && err.contains("1000"), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

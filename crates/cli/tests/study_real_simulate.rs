@@ -41,7 +41,8 @@ fn study_runs_the_real_simulate_command() {
         ),
     )
     .unwrap();
-    ok(&run(&["study", "run", study.to_str().unwrap(), "--workers", "2"], &[]));
+    // Exit 3: the study ran, but its one model has no converged solve.
+    incomplete(&run(&["study", "run", study.to_str().unwrap(), "--workers", "2"], &[]));
     assert_eq!(finished(&dir.join("out")).len(), 2);
     for g in 0..2 {
         let sd = dir.join(format!("out/solves/P1__GEN__g{g}"));

@@ -66,6 +66,9 @@ pub fn resolve(config: &SimConfig, path: &Path) -> Result<(SimulationSettings, S
     Ok((s, solve))
 }
 
+/// The fastest imposed speed accepted (m/s): above sprinting (~10 m/s).
+pub const MAX_SPEED: f64 = 12.0;
+
 /// Range checks that name the file and key.
 struct Check<'a> {
     file: &'a str,
@@ -92,6 +95,12 @@ impl Check<'_> {
     }
     fn non_negative(&self, v: f64, key: &str) -> Result<f64, FormatError> {
         self.require(self.finite(v, key)? >= 0.0, key, format!("expected a number ≥ 0, found {v}"))?;
+        Ok(v)
+    }
+    /// A walking or running speed: in (0, MAX_SPEED] m/s.
+    fn speed(&self, v: f64, key: &str) -> Result<f64, FormatError> {
+        self.positive(v, key)?;
+        self.require(v <= MAX_SPEED, key, format!("expected a walking or running speed of at most {MAX_SPEED} m/s, found {v}"))?;
         Ok(v)
     }
     /// [lower, upper] with lower ≤ upper.
@@ -129,7 +138,7 @@ fn resolve_simulation(t: &SimulationSection, path: &Path, c: &Check, s: &mut Sim
         s.mesh_intervals = c.mesh(n, &key("mesh_intervals"))?;
     }
     if let Some(v) = t.speed {
-        s.speed = c.positive(v, &key("speed"))?;
+        s.speed = c.speed(v, &key("speed"))?;
     }
     if let Some(p) = t.final_time_bounds {
         s.final_time_bounds = c.positive_pair(p, &key("final_time_bounds"))?;

@@ -60,6 +60,10 @@ impl Simulation {
         for g in &self.guesses {
             load_guess(g)?;
         }
+        if let Some(p) = &self.personalization {
+            let model = predgait_model::load_model(&self.model).map_err(SimError::Problem)?;
+            crate::personalization::check_model(&model, &self.model, p, &self.settings)?;
+        }
         let folder = OutputFolder::prepare(&self.out, self.force, &self.guesses)?;
         let staged = Simulation { out: folder.staging().to_path_buf(), ..self.clone() };
         let summary = staged.run_in(exec, progress)?;

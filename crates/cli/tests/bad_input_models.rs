@@ -352,8 +352,8 @@ fn cases() -> Vec<Case> {
         g("motion_nan", edit(&motion, "\t20\t-42.5", "\tNaN\t-42.5"), vec!["guess.mot:9:", "column 'hip_flexion_r'", "non-finite"]),
         g("motion_inf", edit(&motion, "\t20\t-42.5", "\t1e999\t-42.5"), vec!["guess.mot:9:", "column 'hip_flexion_r'", "non-finite"]),
         g("motion_not_a_number", edit(&motion, "\t20\t-42.5", "\t2O\t-42.5"), vec!["guess.mot:9:", "column 'hip_flexion_r'", "'2O'"]),
-        g("motion_time_backwards", edit(&motion, "\n0.5\t", "\n0.2\t"), vec!["guess.mot:10:", "time 0.2", "increase strictly"]),
-        g("motion_time_repeated", edit(&motion, "\n0.5\t", "\n0.25\t"), vec!["guess.mot:10:", "increase strictly"]),
+        g("motion_time_backwards", edit(&motion, "\n0.5\t", "\n0.2\t"), vec!["guess.mot:10:", "time 0.2", "must not decrease"]),
+        g("motion_time_repeated", edit(&motion, "\n0.5\t", "\n0.25\t"), vec!["guess.mot", "time must increase strictly"]),
         g(
             "motion_duplicate_column",
             edit(&motion, "\tknee_angle_l", "\tknee_angle_r"),

@@ -166,11 +166,13 @@ pub fn parse_storage(text: &str, file: &str) -> Result<Storage> {
             return Err(err(file, i + 1, format!("row has {} values but there are {} columns", row.len(), labels.len())));
         }
         if let (Some(c), Some(prev)) = (time_col, data.last()) {
-            if row[c] <= prev[c] {
+            // A repeated time is left to the reader of the motion (IK exports repeat
+            // their first frame; the study drops identical repeats, a guess refuses them).
+            if row[c] < prev[c] {
                 return Err(err(
                     file,
                     i + 1,
-                    format!("time {} does not follow the previous row's {}: the time column must increase strictly", row[c], prev[c]),
+                    format!("time {} decreases from the previous row's {}: the time column must not decrease", row[c], prev[c]),
                 ));
             }
         }
@@ -222,7 +224,7 @@ mod tests {
         let e = parse_storage("x\nendheader\ntime a\n0 abc\n", "x.mot").unwrap_err().to_string();
         assert!(e.contains("column 'a'") && e.contains("abc"), "{e}");
         let e = parse_storage("x\nendheader\ntime a\n0 1\n0.2 1\n0.1 1\n", "x.mot").unwrap_err().to_string();
-        assert!(e.contains("x.mot:6") && e.contains("increase strictly"), "{e}");
+        assert!(e.contains("x.mot:6") && e.contains("must not decrease"), "{e}");
         let e = parse_storage("x\nendheader\ntime a\n0 inf\n", "x.mot").unwrap_err().to_string();
         assert!(e.contains("x.mot:4") && e.contains("column 'a'") && e.contains("non-finite"), "{e}");
     }

@@ -656,7 +656,8 @@ mod tests {
     fn out_of_range_values_are_refused_naming_the_key() {
         for (text, key) in [
             ("[simulation]\nspeed = -1.0\n", "simulation.speed"),
-            ("[simulation]\nspeed = 1000.0\nfinal_time_bounds = [0.0, 0.0]\n", "simulation.final_time_bounds"),
+            ("[simulation]\nspeed = 1000.0\n", "simulation.speed"),
+            ("[simulation]\nfinal_time_bounds = [0.0, 0.0]\n", "simulation.final_time_bounds"),
             ("[simulation]\nactivation_bounds = [-1.0, 2.0]\n", "simulation.activation_bounds"),
             ("[simulation]\nmesh_intervals = 1\n", "simulation.mesh_intervals"),
             ("[simulation]\njoint_damping = -0.1\n", "simulation.joint_damping"),

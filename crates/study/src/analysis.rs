@@ -99,9 +99,9 @@ fn pick_best(study: &Study, store: &Store, participant: &str, model: &str) -> Re
     for s in &specs {
         let Some(rec) = store.record(s)? else { continue };
         r.finished += 1;
-        if rec["converged"] == true {
+        if rec.converged {
             r.converged += 1;
-            let obj = rec["objective"].as_f64().unwrap_or(f64::INFINITY);
+            let obj = rec.objective.unwrap_or(f64::INFINITY);
             if r.best.as_ref().is_none_or(|b| obj < b.objective) {
                 r.best = Some(BestSolve { solve: s.id(), guess: s.guess, guess_label: study.guesses[s.guess].label(), objective: obj });
             }

@@ -2,10 +2,9 @@
 //! is not finished, by local parallel workers or one at a time as Slurm array tasks.
 
 use crate::executor::Executor;
-use crate::store::{make_record, plan, simulate_args, SolveSpec, Store, PERSONALIZED_MARK, RECORD};
+use crate::store::{plan, simulate_args, FailureNote, RecordedSettings, SolveRecord, SolveSpec, Store, PERSONALIZED_MARK, RECORD};
 use crate::study_config::Study;
 use predgait_formats::Summary;
-use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -57,36 +56,37 @@ fn last_line(path: &std::path::Path) -> String {
 
 /// The settings a finished solve must match for a re-run to reuse it: the study's settings and the
 /// contents of every input file ([`crate::inputs`]).
-fn settings(study: &Study, s: &SolveSpec) -> Result<Value, String> {
+fn settings(study: &Study, s: &SolveSpec) -> Result<RecordedSettings, String> {
     let p = study.participants.iter().find(|p| p.id == s.participant).ok_or_else(|| format!("unknown participant {}", s.participant))?;
     let measured = crate::study_config::absolute(&p.trials[0].file);
-    let inputs = crate::inputs::solve_inputs(study, &p.file, &study.guesses[s.guess], &measured)?;
-    Ok(json!({
-        "guess": study.guesses[s.guess].label(),
-        "mesh": study.mesh,
-        "config": study.config.as_ref().map(|c| c.display().to_string()),
-        "max_iter": study.max_iter,
-        "speed": p.speed,
-        "pass_personalization": study.pass_personalization,
-        "inputs": inputs,
-    }))
+    Ok(RecordedSettings {
+        guess: study.guesses[s.guess].label(),
+        mesh: study.mesh,
+        config: study.config.as_ref().map(|c| c.display().to_string()),
+        max_iter: study.max_iter,
+        speed: p.speed,
+        pass_personalization: study.pass_personalization,
+        inputs: crate::inputs::solve_inputs(study, &p.file, &study.guesses[s.guess], &measured)?,
+    })
 }
 
 /// The message refusing a result whose inputs or settings changed.
-fn stale(what: &Path, recorded: &Value, now: &Value) -> String {
-    let digests = |v: &Value| -> crate::inputs::Digests {
-        v["inputs"]
-            .as_object()
-            .map(|m| m.iter().map(|(k, v)| (k.clone(), v.as_str().unwrap_or("").to_string())).collect())
-            .unwrap_or_default()
-    };
-    let files = crate::inputs::changed(&digests(recorded), &digests(now));
+fn stale(what: &Path, recorded: &RecordedSettings, now: &RecordedSettings) -> String {
+    let files = crate::inputs::changed(&recorded.inputs, &now.inputs);
     let why = if files.is_empty() {
-        format!("other settings ({recorded}) than the study now asks ({now})")
+        let json =
+            |v: &RecordedSettings| serde_json::to_string(&RecordedSettings { inputs: Default::default(), ..v.clone() }).unwrap_or_default();
+        format!("other settings ({}) than the study now asks ({})", json(recorded), json(now))
     } else {
         format!("inputs since changed: {}", files.join(", "))
     };
     format!("{}: finished with {why}; use a new study.out folder (or remove that result)", what.display())
+}
+
+/// The inputs a personalization was made from (`personalization.done` in its folder).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct PersonalizationInputs {
+    inputs: crate::inputs::Digests,
 }
 
 /// Personalize a participant unless done: `personalize PARTICIPANT.toml --out DIR`, staged and
@@ -94,13 +94,19 @@ fn stale(what: &Path, recorded: &Value, now: &Value) -> String {
 pub fn ensure_personalized(study: &Study, store: &Store, exec: &dyn Executor, participant: &str) -> Result<PathBuf, String> {
     let target = store.personalized_dir(participant);
     let p = study.participants.iter().find(|p| p.id == participant).ok_or_else(|| format!("unknown participant {participant}"))?;
-    let inputs = json!({ "inputs": crate::inputs::personalization_inputs(&p.file)? });
+    let inputs = PersonalizationInputs { inputs: crate::inputs::personalization_inputs(&p.file)? };
     let mark = target.join(PERSONALIZED_MARK);
     if mark.is_file() {
         let text = std::fs::read_to_string(&mark).map_err(|e| format!("{}: {e}", mark.display()))?;
-        let recorded: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+        // A mark without digests (or unreadable) counts as other inputs.
+        let recorded = serde_json::from_str::<PersonalizationInputs>(&text).unwrap_or(PersonalizationInputs { inputs: Default::default() });
         if recorded != inputs {
-            return Err(stale(&target, &recorded, &inputs));
+            let files = crate::inputs::changed(&recorded.inputs, &inputs.inputs);
+            return Err(format!(
+                "{}: personalized from inputs since changed: {}; use a new study.out folder (or remove that folder)",
+                target.display(),
+                files.join(", ")
+            ));
         }
         return Ok(target);
     }
@@ -126,7 +132,7 @@ pub fn ensure_personalized(study: &Study, store: &Store, exec: &dyn Executor, pa
             ));
         }
     }
-    std::fs::write(staged.join(PERSONALIZED_MARK), inputs.to_string()).map_err(|e| e.to_string())?;
+    std::fs::write(staged.join(PERSONALIZED_MARK), serde_json::to_string(&inputs).expect("digests are JSON")).map_err(|e| e.to_string())?;
     store.commit(&staged, &target)?;
     Ok(target)
 }
@@ -153,16 +159,16 @@ fn read_summary(dir: &std::path::Path) -> Result<Summary, String> {
 pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpec) -> Result<Outcome, String> {
     let want = settings(study, s)?;
     if let Some(rec) = store.record(s)? {
-        if rec["settings"] != want {
-            return Err(stale(&store.solve_dir(s), &rec["settings"], &want));
+        if rec.settings != want {
+            return Err(stale(&store.solve_dir(s), &rec.settings, &want));
         }
         return Ok(Outcome::Skipped);
     }
     let t0 = Instant::now();
     let fail = |msg: String| -> Result<Outcome, String> {
-        let note = json!({"solve": s.id(), "error": msg});
-        std::fs::write(store.failed_path(s), serde_json::to_string_pretty(&note).unwrap()).map_err(|e| e.to_string())?;
-        Ok(Outcome::Failed(msg))
+        let note = FailureNote { solve: s.id(), error: msg };
+        std::fs::write(store.failed_path(s), serde_json::to_string_pretty(&note).expect("a note is JSON")).map_err(|e| e.to_string())?;
+        Ok(Outcome::Failed(note.error))
     };
     if let Err(e) = ensure_personalized(study, store, exec, &s.participant) {
         return fail(e);
@@ -182,9 +188,8 @@ pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpe
         }
     };
     let seconds = t0.elapsed().as_secs_f64();
-    let mut rec = make_record(s, &study.guesses[s.guess].label(), &exec.describe(), &args, seconds, &summary);
-    rec["settings"] = want;
-    std::fs::write(staged.join(RECORD), serde_json::to_string_pretty(&rec).unwrap()).map_err(|e| e.to_string())?;
+    let rec = SolveRecord::new(s, &study.guesses[s.guess].label(), &exec.describe(), &args, seconds, &summary, want);
+    std::fs::write(staged.join(RECORD), serde_json::to_string_pretty(&rec).expect("a record is JSON")).map_err(|e| e.to_string())?;
     store.commit(&staged, &store.solve_dir(s))?;
     let _ = std::fs::remove_file(store.failed_path(s));
     Ok(Outcome::Solved { converged: summary.converged, objective: Some(summary.objective).filter(|x| x.is_finite()), seconds })
@@ -307,13 +312,9 @@ pub fn status(study: &Study) -> Result<Vec<SolveStatus>, String> {
     for s in plan(study) {
         let rec = if study.out.is_dir() { store.record(&s)? } else { None };
         let st = match rec {
-            Some(r) => SolveStatus {
-                spec: s,
-                state: "finished",
-                converged: r["converged"].as_bool(),
-                objective: r["objective"].as_f64(),
-                note: r["status"].as_str().map(str::to_string),
-            },
+            Some(r) => {
+                SolveStatus { spec: s, state: "finished", converged: Some(r.converged), objective: r.objective, note: Some(r.status) }
+            }
             None => match store.failure(&s) {
                 Some(e) => SolveStatus { spec: s, state: "failed", converged: None, objective: None, note: Some(e) },
                 None => SolveStatus { spec: s, state: "pending", converged: None, objective: None, note: None },

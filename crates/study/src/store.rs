@@ -11,7 +11,7 @@
 //! ```
 
 use crate::study_config::{GuessSpec, Study};
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -106,21 +106,27 @@ impl Store {
     }
 
     /// The record of a finished solve, `None` when not finished.
-    pub fn record(&self, s: &SolveSpec) -> Result<Option<Value>, String> {
+    pub fn record(&self, s: &SolveSpec) -> Result<Option<SolveRecord>, String> {
         let p = self.solve_dir(s).join(RECORD);
         if !p.is_file() {
             return Ok(None);
         }
         let text = std::fs::read_to_string(&p).map_err(|e| io(&p, e))?;
-        serde_json::from_str(&text).map(Some).map_err(|e| format!("{}: invalid JSON: {e}", p.display()))
+        predgait_formats::FormatError::from_json(&text, &p.display().to_string()).map(Some).map_err(|e| e.to_string())
     }
 
     /// The failure note of a solve whose command failed on its last attempt.
     pub fn failure(&self, s: &SolveSpec) -> Option<String> {
         let text = std::fs::read_to_string(self.failed_path(s)).ok()?;
-        let v: Value = serde_json::from_str(&text).ok()?;
-        v["error"].as_str().map(str::to_string)
+        serde_json::from_str::<FailureNote>(&text).ok().map(|n| n.error)
     }
+}
+
+/// `failed/<solve>.json`: a solver command that failed, retried on the next run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailureNote {
+    pub solve: String,
+    pub error: String,
 }
 
 /// The record written last into a solve folder: its presence marks the solve finished.
@@ -157,25 +163,62 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
     Ok(a)
 }
 
-/// The record of a solve: what was run and the simulator's summary.
-pub fn make_record(
-    s: &SolveSpec,
-    guess_label: &str,
-    command: &str,
-    args: &[String],
-    seconds: f64,
-    summary: &predgait_formats::Summary,
-) -> Value {
-    json!({
-        "participant": s.participant,
-        "model": s.model,
-        "guess": s.guess,
-        "guess_label": guess_label,
-        "command": command,
-        "args": args,
-        "wall_seconds": seconds,
-        "converged": summary.converged,
-        "objective": Some(summary.objective).filter(|x| x.is_finite()),
-        "status": summary.status,
-    })
+/// `solve.json`, the record of a finished solve: what was run, with which settings and inputs, and
+/// the simulator's outcome. Written last into a solve folder; its presence marks the solve finished.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolveRecord {
+    pub participant: String,
+    pub model: String,
+    /// Index into the study's guesses.
+    pub guess: usize,
+    pub guess_label: String,
+    /// The solver command and its arguments.
+    pub command: String,
+    pub args: Vec<String>,
+    pub wall_seconds: f64,
+    pub converged: bool,
+    /// None where the objective was not finite.
+    pub objective: Option<f64>,
+    pub status: String,
+    pub settings: RecordedSettings,
+}
+
+/// The settings a finished solve must match for a re-run to reuse it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordedSettings {
+    pub guess: String,
+    pub mesh: usize,
+    pub config: Option<String>,
+    pub max_iter: Option<i64>,
+    pub speed: f64,
+    pub pass_personalization: bool,
+    /// The contents of every input file ([`crate::inputs`]).
+    #[serde(default)]
+    pub inputs: crate::inputs::Digests,
+}
+
+impl SolveRecord {
+    pub fn new(
+        s: &SolveSpec,
+        guess_label: &str,
+        command: &str,
+        args: &[String],
+        seconds: f64,
+        summary: &predgait_formats::Summary,
+        settings: RecordedSettings,
+    ) -> SolveRecord {
+        SolveRecord {
+            participant: s.participant.clone(),
+            model: s.model.clone(),
+            guess: s.guess,
+            guess_label: guess_label.to_string(),
+            command: command.to_string(),
+            args: args.to_vec(),
+            wall_seconds: seconds,
+            converged: summary.converged,
+            objective: Some(summary.objective).filter(|x| x.is_finite()),
+            status: summary.status.clone(),
+            settings,
+        }
+    }
 }

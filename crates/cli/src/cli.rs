@@ -47,7 +47,7 @@ pub enum Outcome {
 
 /// The exit codes (README, "Exit codes").
 pub const EXIT_ERROR: u8 = 2;
-pub const EXIT_NOT_CONVERGED: u8 = predgait_sim::executor::NOT_CONVERGED_EXIT as u8;
+pub const EXIT_NOT_CONVERGED: u8 = predgait_formats::summary::NOT_CONVERGED_EXIT as u8;
 
 pub fn run(command: &Command) -> Result<Outcome, String> {
     let done = |r: Result<(), String>| r.map(|()| Outcome::Done);

@@ -11,6 +11,11 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// The exit code of `predgait simulate` (and of a solver standing in for it)
+/// for a run that ended without converging: its results are written, with
+/// `converged: false` here. Errors exit 2, a converged run 0.
+pub const NOT_CONVERGED_EXIT: i32 = 3;
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// IPOPT ended with "Optimal Solution Found" (or an acceptable point).

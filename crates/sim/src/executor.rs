@@ -11,15 +11,11 @@ use crate::config::settings_toml;
 use crate::error::SimError;
 use crate::job::Job;
 use crate::progress::Progress;
+use predgait_formats::summary::NOT_CONVERGED_EXIT;
 use predgait_formats::Summary;
 use std::io::BufRead;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
-
-/// The exit code of `predgait simulate` for a run that ended without
-/// converging (results written, `converged: false` in summary.json); errors
-/// exit 2, a converged run 0.
-pub const NOT_CONVERGED_EXIT: i32 = 3;
 
 pub trait Executor: Sync {
     /// Solve `job` (one guess, every stage of its mesh continuation) into

@@ -6,10 +6,6 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-/// The exit code of `predgait simulate` (and of a solver standing in for it) for a solve that
-/// ended without converging.
-pub const SIMULATE_NOT_CONVERGED: i32 = 3;
-
 /// Runs one CLI invocation (`args` after the program) with its output captured in `log`.
 pub trait Executor: Sync {
     fn run(&self, args: &[String], log: &Path) -> Result<(), String>;
@@ -65,7 +61,7 @@ impl Executor for CommandExecutor {
             .map_err(|e| format!("cannot run {}: {e}", self.program.display()))?;
         // `predgait simulate` exits 3 for a solve that ran without converging: its outputs are
         // there and say so (summary.json); a failure is any other non-zero exit.
-        if status.success() || status.code() == Some(SIMULATE_NOT_CONVERGED) {
+        if status.success() || status.code() == Some(predgait_formats::summary::NOT_CONVERGED_EXIT) {
             Ok(())
         } else {
             Err(format!("`{} {}` failed ({status}); log {}:\n{}", self.describe(), args.join(" "), log.display(), tail(log, 8)))

@@ -57,22 +57,20 @@ impl Simulation {
             return Err(SimError::Problem("no initial guess given".into()));
         }
         // Every guess file is read before any solve starts.
-        for g in &self.guesses {
-            load_guess(g)?;
-        }
+        let guesses: Vec<Guess> = self.guesses.iter().map(|g| load_guess(g)).collect::<Result<_, _>>()?;
         if let Some(p) = &self.personalization {
             let model = predgait_model::load_model(&self.model).map_err(SimError::Problem)?;
             crate::personalization::check_model(&model, &self.model, p, &self.settings)?;
         }
         let folder = OutputFolder::prepare(&self.out, self.force, &self.guesses)?;
         let staged = Simulation { out: folder.staging().to_path_buf(), ..self.clone() };
-        let summary = staged.run_in(exec, progress)?;
+        let summary = staged.run_in(&guesses, exec, progress)?;
         folder.commit()?;
         Ok(summary)
     }
 
-    /// [`Simulation::run`] writing straight into `out`.
-    fn run_in(&self, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
+    /// [`Simulation::run`] writing straight into `out`, the guesses read.
+    fn run_in(&self, guesses: &[Guess], exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
         fn job<'a>(sim: &'a Simulation, i: usize, out: &'a Path) -> Job<'a> {
             Job {
                 model: &sim.model,
@@ -85,7 +83,7 @@ impl Simulation {
             }
         }
         if self.guesses.len() == 1 {
-            return solve_guess(&job(self, 0, &self.out), exec, progress);
+            return solve_read_guess(&job(self, 0, &self.out), &guesses[0], exec, progress);
         }
         let dirs: Vec<PathBuf> = (0..self.guesses.len()).map(|i| self.guess_dir(i)).collect();
         let next = AtomicUsize::new(0);
@@ -144,10 +142,14 @@ impl Simulation {
 /// solution, the first from the guess), then here on the problem's mesh from
 /// the last of them; the summary lists the stages and their total time.
 pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
-    let guess = load_guess(job.guess)?;
+    solve_read_guess(job, &load_guess(job.guess)?, exec, progress)
+}
+
+/// [`solve_guess`] with `job.guess` already read into `guess`.
+fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
     let ip = job.solve;
     if ip.mesh_continuation.is_empty() {
-        return solve_on_mesh(job, &guess, progress);
+        return solve_on_mesh(job, guess, progress);
     }
     let fine = ip.fine_stage();
     let mut from = job.guess.to_string();

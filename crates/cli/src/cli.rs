@@ -65,6 +65,11 @@ pub fn positive_number(s: &str) -> Result<f64, String> {
     s.parse::<f64>().ok().filter(|x| *x > 0.0 && x.is_finite()).ok_or_else(|| "expected a positive number".to_string())
 }
 
+/// A positive walking or running speed (m/s), within predgait-sim's limit.
+pub fn walking_speed(s: &str) -> Result<f64, String> {
+    positive_number(s).and_then(predgait_sim::config::speed_limit)
+}
+
 /// A number in the open interval (0, 1).
 pub fn open_unit_interval(s: &str) -> Result<f64, String> {
     s.parse::<f64>().ok().filter(|x| *x > 0.0 && *x < 1.0).ok_or_else(|| "expected a number in (0, 1)".to_string())

@@ -20,7 +20,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "SIM.toml")]
     pub config: Option<PathBuf>,
     /// The imposed average speed (m/s; overrides the settings')
-    #[arg(long, value_name = "M_PER_S", value_parser = crate::cli::positive_number, allow_negative_numbers = true)]
+    #[arg(long, value_name = "M_PER_S", value_parser = crate::cli::walking_speed, allow_negative_numbers = true)]
     pub speed: Option<f64>,
     /// Initial guess: quasi-random (default), FILE.mot, an earlier --out DIR or FILE.bin. Several (repeated or
     /// comma-separated) are each solved in DIR/guess-K/, the lowest-cost converged solution copied to DIR
@@ -71,12 +71,6 @@ pub fn run(args: &SimulateArgs) -> Result<crate::cli::Outcome, String> {
     };
     // Ranges checked by clap's value parsers (crate::cli).
     if let Some(v) = args.speed {
-        if v > predgait_sim::config::MAX_SPEED {
-            return Err(format!(
-                "--speed: expected a walking or running speed of at most {} m/s, found {v}",
-                predgait_sim::config::MAX_SPEED
-            ));
-        }
         settings.speed = v;
     }
     if let Some(n) = args.mesh {

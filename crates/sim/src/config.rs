@@ -69,6 +69,15 @@ pub fn resolve(config: &SimConfig, path: &Path) -> Result<(SimulationSettings, S
 /// The fastest imposed speed accepted (m/s): above sprinting (~10 m/s).
 pub const MAX_SPEED: f64 = 12.0;
 
+/// `v` if it is at most [`MAX_SPEED`]; else why not.
+pub fn speed_limit(v: f64) -> Result<f64, String> {
+    if v <= MAX_SPEED {
+        Ok(v)
+    } else {
+        Err(format!("expected a walking or running speed of at most {MAX_SPEED} m/s, found {v}"))
+    }
+}
+
 /// Range checks that name the file and key.
 struct Check<'a> {
     file: &'a str,
@@ -99,9 +108,7 @@ impl Check<'_> {
     }
     /// A walking or running speed: in (0, MAX_SPEED] m/s.
     fn speed(&self, v: f64, key: &str) -> Result<f64, FormatError> {
-        self.positive(v, key)?;
-        self.require(v <= MAX_SPEED, key, format!("expected a walking or running speed of at most {MAX_SPEED} m/s, found {v}"))?;
-        Ok(v)
+        speed_limit(self.positive(v, key)?).map_err(|m| self.err(key, m))
     }
     /// [lower, upper] with lower ≤ upper.
     fn pair(&self, p: [f64; 2], key: &str) -> Result<[f64; 2], FormatError> {

@@ -11,7 +11,7 @@ use predgait_formats::sim_config::{
 use predgait_formats::{FormatError, SimConfig};
 use predgait_ipopt::OptionValue;
 use predgait_ocp::bounds::{CoordinateBounds, CoordinateBoundsSource};
-use predgait_ocp::setup::{DistanceSpec, MetabolicModel, SimulationSettings};
+use predgait_ocp::setup::{ContactOverride, DistanceSpec, MetabolicModel, SimulationSettings};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -238,26 +238,16 @@ fn resolve_simulation(t: &SimulationSection, path: &Path, c: &Check, s: &mut Sim
 }
 
 fn resolve_contact(t: &ContactSection, c: &Check, s: &mut SimulationSettings) -> Result<(), FormatError> {
-    let o = &mut s.contact;
-    let key = |k: &str| format!("contact.{k}");
-    if let Some(v) = t.stiffness {
-        o.stiffness = Some(c.positive(v, &key("stiffness"))?);
-    }
-    if let Some(v) = t.dissipation {
-        o.dissipation = Some(c.non_negative(v, &key("dissipation"))?);
-    }
-    if let Some(v) = t.static_friction {
-        o.static_friction = Some(c.non_negative(v, &key("static_friction"))?);
-    }
-    if let Some(v) = t.dynamic_friction {
-        o.dynamic_friction = Some(c.non_negative(v, &key("dynamic_friction"))?);
-    }
-    if let Some(v) = t.viscous_friction {
-        o.viscous_friction = Some(c.non_negative(v, &key("viscous_friction"))?);
-    }
-    if let Some(v) = t.transition_velocity {
-        o.transition_velocity = Some(c.positive(v, &key("transition_velocity"))?);
-    }
+    let positive = |v: Option<f64>, k: &str| v.map(|v| c.positive(v, &format!("contact.{k}"))).transpose();
+    let non_negative = |v: Option<f64>, k: &str| v.map(|v| c.non_negative(v, &format!("contact.{k}"))).transpose();
+    s.contact = ContactOverride {
+        stiffness: positive(t.stiffness, "stiffness")?,
+        dissipation: non_negative(t.dissipation, "dissipation")?,
+        static_friction: non_negative(t.static_friction, "static_friction")?,
+        dynamic_friction: non_negative(t.dynamic_friction, "dynamic_friction")?,
+        viscous_friction: non_negative(t.viscous_friction, "viscous_friction")?,
+        transition_velocity: positive(t.transition_velocity, "transition_velocity")?,
+    };
     Ok(())
 }
 
@@ -465,6 +455,7 @@ fn override_row(rows: &mut Vec<(String, f64)>, name: &str, value: f64) {
 /// value explicit, the tables (coordinate bounds, specific tensions,
 /// slow-twitch ratios) written out, the strategy expanded into its options.
 pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
+    let (bounds_source, bounds_rows) = bounds_for_file(&s.coordinate_bounds);
     let map = |v: &[(String, f64)]| v.iter().cloned().collect::<BTreeMap<_, _>>();
     let simulation = SimulationSection {
         gait_cycle: Some(if s.half_cycle { GaitCycle::Half } else { GaitCycle::Full }),
@@ -482,7 +473,7 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         coordinate_stiffness: (!s.coordinate_stiffness.is_empty()).then(|| map(&s.coordinate_stiffness)),
         remove_muscles: (!s.removed_muscles.is_empty()).then(|| s.removed_muscles.clone()),
         arm_base_joints: s.arm_base_joints.clone(),
-        coordinate_bounds: Some(if predsim_based(&s.coordinate_bounds) { "predsim" } else { "model" }.into()),
+        coordinate_bounds: Some(bounds_source.into()),
         predsim_limit_torques: Some(s.predsim_limit_torques),
         tendon_stiffness: s.tendon_stiffness,
         tendon_stiffness_scale: (!s.tendon_stiffness_scale.is_empty()).then(|| map(&s.tendon_stiffness_scale)),
@@ -554,7 +545,8 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         contact,
         weights,
         ipopt,
-        coordinate_bounds: table_rows(&s.coordinate_bounds)
+        coordinate_bounds: bounds_rows
+            .into_iter()
             .map(|r| (r.coordinate.clone(), BoundsRow { q: r.q, qdot: r.qdot, qddot: r.qddot }))
             .collect(),
         // Pa in the settings, MPa in the file.
@@ -576,18 +568,17 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
     }
 }
 
-/// The rows begin with PredSim's table (in its order, values possibly changed).
-fn predsim_based(rows: &[CoordinateBounds]) -> bool {
+/// The coordinate bounds as settings.toml writes them: over PredSim's table
+/// (the rows begin with its rows, in its order), `"predsim"` and the rows
+/// that differ from it or extend it (the config's own); otherwise `"model"`
+/// and every row.
+fn bounds_for_file(rows: &[CoordinateBounds]) -> (&'static str, Vec<&CoordinateBounds>) {
     let table = CoordinateBoundsSource::PredSim.rows();
-    rows.len() >= table.len() && rows.iter().zip(&table).all(|(r, t)| r.coordinate == t.coordinate)
-}
-
-/// The rows settings.toml writes as `[coordinate_bounds.NAME]`: over PredSim's
-/// table, those that differ from it or extend it (the config's own rows);
-/// otherwise every row (with `coordinate_bounds = "model"`).
-fn table_rows(rows: &[CoordinateBounds]) -> impl Iterator<Item = &CoordinateBounds> {
-    let table = if predsim_based(rows) { CoordinateBoundsSource::PredSim.rows() } else { Vec::new() };
-    rows.iter().enumerate().filter(move |(i, r)| table.get(*i) != Some(*r)).map(|(_, r)| r)
+    if rows.len() >= table.len() && rows.iter().zip(&table).all(|(r, t)| r.coordinate == t.coordinate) {
+        ("predsim", rows.iter().enumerate().filter(|&(i, r)| table.get(i) != Some(r)).map(|(_, r)| r).collect())
+    } else {
+        ("model", rows.iter().collect())
+    }
 }
 
 fn toml_value(v: &OptionValue) -> toml::Value {

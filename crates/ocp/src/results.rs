@@ -6,7 +6,7 @@ use crate::point::Workspace;
 use crate::transcription::GaitNlp;
 use predgait_model::kinematics::{forward_kinematics, Stage};
 use predgait_osim::{write_storage, MotionType};
-use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Trajectories at the N + 1 mesh points of one gait cycle.
@@ -120,7 +120,7 @@ fn mirror_second_half(nlp: &GaitNlp, tr: &mut Trajectories) {
 }
 
 /// Cost terms by name (their contributions to the objective).
-pub fn cost_terms(nlp: &GaitNlp, x: &[f64]) -> Map<String, Value> {
+pub fn cost_terms(nlp: &GaitNlp, x: &[f64]) -> BTreeMap<String, f64> {
     let l = nlp.layout;
     let w = &nlp.settings.weights;
     let model = &nlp.dynamics.model;
@@ -151,7 +151,7 @@ pub fn cost_terms(nlp: &GaitNlp, x: &[f64]) -> Map<String, Value> {
     }
     let names =
         ["metabolic_energy", "muscle_activation", "joint_accelerations", "passive_torques", "actuator_excitation", "slack_controls"];
-    names.iter().zip(t).map(|(n, v)| (n.to_string(), json!(v))).collect()
+    names.iter().zip(t).map(|(n, v)| (n.to_string(), v)).collect()
 }
 
 /// Stance percentage per side (vertical GRF above `threshold` N).

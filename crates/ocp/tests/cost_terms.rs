@@ -77,7 +77,7 @@ fn limit_torque_term_matches_predsim_at_job30() {
     let s = SimulationSettings { mesh_intervals: 100, speed: 1.124, ..Default::default() };
     let nlp = build_with_guess(predgait_model::load_model(&model).unwrap(), &s, &Guess::Motion(m, motion.display().to_string())).unwrap();
     let terms = predgait_ocp::results::cost_terms(&nlp, &nlp.guess);
-    let limit = terms["passive_torques"].as_f64().unwrap();
+    let limit = terms["passive_torques"];
     // The .mot holds the mesh points only; linear interpolation to the
     // collocation points moves the exponential torques' term by ~0.5 %
     // (4.406 here; the mesh points' own average is 4.425).

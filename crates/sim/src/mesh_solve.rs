@@ -168,7 +168,7 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
         status: r.status.to_string(),
         iterations: i64::from(r.iterations),
         objective,
-        cost_terms: cost_terms(&nlp, &x).into_iter().map(|(k, v)| (k, v.as_f64().unwrap_or(f64::NAN))).collect(),
+        cost_terms: cost_terms(&nlp, &x),
         speed: s.speed,
         gait_cycle_duration: tf,
         stride_length: distance,

@@ -2,7 +2,7 @@
 //! value parsers the commands' arguments share. Each command's arguments are
 //! defined next to its code (`*_cmd.rs`).
 
-use crate::{model_cmd, personalize_cmd, simulate_cmd, stats_cmd, study_cmd};
+use crate::{evaluate_cmd, model_cmd, personalize_cmd, simulate_cmd, stats_cmd, study_cmd};
 use clap::{Parser, Subcommand};
 
 /// predgait — predictive simulation of human gait
@@ -25,6 +25,8 @@ pub enum Command {
     Model(model_cmd::ModelCommand),
     /// A predictive simulation from a model, written to a folder
     Simulate(simulate_cmd::SimulateArgs),
+    /// The cost terms and physics of the problem at a given trajectory (predgait's or PredSim's)
+    Evaluate(evaluate_cmd::EvaluateArgs),
     /// The seed's eight models of a participant from a clinical exam
     Personalize(personalize_cmd::PersonalizeArgs),
     /// The study's statistics as standalone commands
@@ -54,6 +56,7 @@ pub fn run(command: &Command) -> Result<Outcome, String> {
     match command {
         Command::Model(c) => done(model_cmd::run(c)),
         Command::Simulate(a) => simulate_cmd::run(a),
+        Command::Evaluate(a) => done(evaluate_cmd::run(a)),
         Command::Personalize(a) => done(personalize_cmd::run(a)),
         Command::Stats(c) => done(stats_cmd::run(c)),
         Command::Study(c) => study_cmd::run(c),

@@ -2,6 +2,7 @@
 //! work is done by the library crates.
 
 mod cli;
+mod evaluate_cmd;
 mod model_cmd;
 mod personalize_cmd;
 mod simulate_cmd;

@@ -6,6 +6,7 @@
 pub mod error;
 pub mod participant;
 pub mod personalization;
+pub mod predsim_solution;
 pub mod sim_config;
 pub mod study;
 pub mod summary;
@@ -13,6 +14,7 @@ mod toml_read;
 
 pub use error::FormatError;
 pub use participant::{GaitEvents, Participant, ParticipantFile};
+pub use predsim_solution::{CsvTable, PredSimSolution, PredSimSummary};
 pub use sim_config::SimConfig;
 pub use study::StudyFile;
 pub use summary::Summary;

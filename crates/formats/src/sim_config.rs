@@ -55,6 +55,16 @@ pub enum MetabolicModelName {
     Opensim,
 }
 
+/// The constants of the De Groote 2016 muscle's curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MuscleCurvesName {
+    /// De Groote et al. (2016) as published, PredSim's.
+    Predsim,
+    /// OpenSim 4's DeGrooteFregly2016Muscle.
+    Opensim,
+}
+
 /// `[simulation]`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -107,6 +117,8 @@ pub struct SimulationSection {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tendon_stiffness_scale: Option<BTreeMap<String, f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub muscle_curves: Option<MuscleCurvesName>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub activation_dynamics_smoothing: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub metabolic_smoothing: Option<f64>,
@@ -115,7 +127,7 @@ pub struct SimulationSection {
     /// Pa, for muscles without a per-muscle value.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub specific_tension: Option<f64>,
-    /// "predsim", "none" or a CSV file.
+    /// "predsim", "predsim-2024" (PredSim's table before 2026), "none" or a CSV file.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub specific_tensions: Option<String>,
     /// "predsim", "none" or a CSV file.
@@ -260,6 +272,15 @@ pub struct IpoptSection {
     /// limited_memory_max_history).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mesh_continuation_memory: Option<i32>,
+    /// Stop a solve whose dual infeasibility stays above this value ...
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub divergence_dual_infeasibility: Option<f64>,
+    /// ... for this many iterations in a row (reported as diverged).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub divergence_iterations: Option<i32>,
+    /// Stop a solve (each mesh stage) after this many seconds of wall time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_limit: Option<f64>,
     /// Any other IPOPT option by name, over the strategy's.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub options: BTreeMap<String, toml::Value>,

@@ -29,6 +29,13 @@ pub struct MetabolicsSettings {
     /// (OpenSim): the transition then has the same relative width for every
     /// muscle.
     pub heat_rate_floor_per_kg: bool,
+    /// Count the fiber damping force as active fiber force (in the work and
+    /// shortening terms) rather than as passive, as PredSim's De Groote
+    /// muscle does (its F_ce = F_max (a f_L f_V + d ṽ)).
+    pub damping_in_active_force: bool,
+    /// Scale the muscle mass and the isometric active force by the muscle's
+    /// strength (its active-force scale), as PredSim does for weakness.
+    pub strength_scales_mass: bool,
     /// Basal rate B = coefficient · mass^exponent (W).
     pub basal_coefficient: f64,
     pub basal_exponent: f64,
@@ -53,6 +60,8 @@ impl MetabolicsSettings {
             forbid_negative_total_power: true,
             enforce_minimum_heat_rate_per_muscle: true,
             heat_rate_floor_per_kg: true,
+            damping_in_active_force: true,
+            strength_scales_mass: true,
             ..Default::default()
         }
     }
@@ -70,6 +79,8 @@ impl Default for MetabolicsSettings {
             forbid_negative_total_power: true,
             enforce_minimum_heat_rate_per_muscle: true,
             heat_rate_floor_per_kg: false,
+            damping_in_active_force: false,
+            strength_scales_mass: false,
             basal_coefficient: 1.2,
             basal_exponent: 1.0,
             muscle_effort_scaling_factor: 1.0,
@@ -124,6 +135,10 @@ pub struct MetabolicInputs<T> {
     pub optimal_fiber_length: f64,
     pub active_fiber_force: T,
     pub passive_fiber_force: T,
+    /// The fiber damping force (N), part of `passive_fiber_force`.
+    pub damping_force: T,
+    /// Active-force scale of the muscle (weakness; 1 for full strength).
+    pub strength: f64,
     pub normalized_fiber_length: T,
     /// Fiber velocity (m/s), negative when shortening.
     pub fiber_velocity: T,
@@ -172,17 +187,23 @@ pub fn muscle_rates<T: Scalar>(
     x: &MetabolicInputs<T>,
 ) -> MetabolicRates<T> {
     let sm = set.use_smoothing;
-    let mass = p.muscle_mass(x.max_isometric_force, x.optimal_fiber_length);
+    let strength = if set.strength_scales_mass { x.strength } else { 1.0 };
+    let mass = p.muscle_mass(x.max_isometric_force, x.optimal_fiber_length) * strength;
     let act = x.activation * set.muscle_effort_scaling_factor;
     let exc = x.excitation * set.muscle_effort_scaling_factor;
-    let f_active = x.active_fiber_force * set.muscle_effort_scaling_factor;
-    let f_total = f_active + x.passive_fiber_force;
+    let (active, passive) = if set.damping_in_active_force {
+        (x.active_fiber_force + x.damping_force, x.passive_fiber_force - x.damping_force)
+    } else {
+        (x.active_fiber_force, x.passive_fiber_force)
+    };
+    let f_active = active * set.muscle_effort_scaling_factor;
+    let f_total = f_active + passive;
     let half_pi = std::f64::consts::FRAC_PI_2;
     let slow = (exc * half_pi).sin() * p.ratio_slow_twitch_fibers;
     let fast = (-(exc * half_pi).cos() + 1.0) * (1.0 - p.ratio_slow_twitch_fibers);
     let eps = 1e-16;
     let v = x.fiber_velocity + eps;
-    let isometric_active = act * x.active_force_length_multiplier * x.max_isometric_force;
+    let isometric_active = act * x.active_force_length_multiplier * (x.max_isometric_force * strength);
 
     let activation = (slow * p.activation_constant_slow_twitch + fast * p.activation_constant_fast_twitch) * mass;
     let maintenance = length_dependence.value(x.normalized_fiber_length)

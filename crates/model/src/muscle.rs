@@ -24,7 +24,7 @@ const B3: [f64; 3] = [0.162384573599574, -0.029947116970696, 0.353553390593274];
 const B4: [f64; 3] = [0.063303448465465, 0.200356847296188, 0.0];
 // Passive force–length shape factor.
 const K_PE: f64 = 4.0;
-// Tendon force–length.
+// Tendon force–length of OpenSim 4's DeGrooteFregly2016Muscle (f_T(1) = 0).
 const C1: f64 = 0.2;
 const C2: f64 = 1.0;
 const C3: f64 = 0.2;
@@ -35,6 +35,56 @@ const D3: f64 = -0.374;
 const D4: f64 = 0.8825327733249912;
 /// Normalized fiber length at which the passive curve is zero.
 pub const MIN_NORM_FIBER_LENGTH: f64 = 0.2;
+
+/// The tendon force–length curve f_T(l̃ᵀ) = c1 exp(kT (l̃ᵀ − c2)) − c3 + shift.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TendonCurve {
+    pub c1: f64,
+    pub c2: f64,
+    pub c3: f64,
+    pub shift: f64,
+}
+
+/// The constants of De Groote et al.'s (2016, Ann Biomed Eng 44:2922)
+/// curves. OpenSim 4's DeGrooteFregly2016Muscle adjusted the published ones
+/// so that f_L(1) = 1, f_V(0) = 1 and f_T(1) = 0; PredSim uses the
+/// published ones (its Faparam.mat, Fvparam.mat, Fpparam.mat).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MuscleCurves {
+    pub tendon: TendonCurve,
+    /// Amplitude b11 of the active force–length curve's first Gaussian.
+    pub active_b11: f64,
+    /// d1..d4 of f_V(ṽ) = d1 ln(d2 ṽ + d3 + √((d2 ṽ + d3)² + 1)) + d4.
+    pub force_velocity: [f64; 4],
+    /// The passive curve's denominator: exp(k_PE) − 1 (PredSim) rather than
+    /// exp(k_PE) − exp(k_PE (0.2 − 1)/e0) (OpenSim, f_PE(1) = 1).
+    pub passive_denominator_minus_one: bool,
+}
+
+impl MuscleCurves {
+    /// OpenSim 4's DeGrooteFregly2016Muscle.
+    pub const OPENSIM: MuscleCurves = MuscleCurves {
+        tendon: TendonCurve { c1: C1, c2: C2, c3: C3, shift: 0.0 },
+        active_b11: B1[0],
+        force_velocity: [D1, D2, D3, D4],
+        passive_denominator_minus_one: false,
+    };
+
+    /// The published constants as PredSim uses them, with the tendon curve
+    /// c1 = 0.2, c2 = 0.995, c3 = 0.25 shifted so that at l̃ᵀ = 1 every kT
+    /// gives the force of kT = 35 (PredSim's getShift.m):
+    /// shift = 0.2 (exp(35 · 0.005) − exp(kT · 0.005)).
+    pub fn predsim(tendon_stiffness: f64) -> MuscleCurves {
+        let (c1, c2, c3): (f64, f64, f64) = (0.2, 0.995, 0.25);
+        let shift = c1 * ((35.0 * (1.0 - c2)).exp() - (tendon_stiffness * (1.0 - c2)).exp());
+        MuscleCurves {
+            tendon: TendonCurve { c1, c2, c3, shift },
+            active_b11: 0.8144834783430084,
+            force_velocity: [-0.31832343689912745, -8.14915604347525, -0.3741215086478631, 0.8856440599150038],
+            passive_denominator_minus_one: true,
+        }
+    }
+}
 
 /// Parameters of one De Groote MTU.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +98,9 @@ pub struct MuscleParams {
     /// Tendon stiffness kT; OpenSim derives it from the tendon strain at one
     /// normalized force ε: kT = ln((1 + c3)/c1)/(1 + ε − c2) (ε = 0.049 → 36.57).
     pub tendon_stiffness: f64,
+    /// The curves' constants (OpenSim's by default; PredSim's tendon curve
+    /// depends on kT, so set them after kT).
+    pub curves: MuscleCurves,
     /// Passive fiber strain at one normalized force (e0).
     pub passive_fiber_strain: f64,
     /// Fiber damping coefficient (normalized force per normalized velocity).
@@ -84,6 +137,7 @@ impl MuscleParams {
             pennation_angle_at_optimal: m.pennation_angle_at_optimal,
             max_contraction_velocity: m.max_contraction_velocity,
             tendon_stiffness: tendon_stiffness_from_strain(spec.tendon_strain_at_one_norm_force.unwrap_or(0.049)),
+            curves: MuscleCurves::OPENSIM,
             passive_fiber_strain: spec.passive_fiber_strain_at_one_norm_force.unwrap_or(0.6),
             fiber_damping: damping,
             active_force_width_scale: width,
@@ -106,7 +160,8 @@ impl MuscleParams {
         for i in 0..3 {
             let den = x * B4[i] + B3[i];
             let num = x - B2[i];
-            f += ((num * num) / (den * den) * -0.5).exp() * B1[i];
+            let amplitude = if i == 0 { self.curves.active_b11 } else { B1[i] };
+            f += ((num * num) / (den * den) * -0.5).exp() * amplitude;
         }
         f
     }
@@ -118,18 +173,33 @@ impl MuscleParams {
         }
         let e0 = self.passive_fiber_strain;
         let offset = (K_PE * (MIN_NORM_FIBER_LENGTH - 1.0) / e0).exp();
-        let denom = K_PE.exp() - offset;
+        let denom = K_PE.exp() - if self.curves.passive_denominator_minus_one { 1.0 } else { offset };
         (((norm_fiber_length - 1.0) * (K_PE / e0)).exp() - offset) / denom
     }
 
-    /// Normalized tendon force f_T(l̃ᵀ) = c1 exp(kT (l̃ᵀ − c2)) − c3.
+    /// Force–velocity multiplier f_V(ṽᴹ) with these curves' constants.
+    pub fn force_velocity<T: Scalar>(&self, norm_fiber_velocity: T) -> T {
+        let [d1, d2, d3, d4] = self.curves.force_velocity;
+        let v = norm_fiber_velocity * d2 + d3;
+        (v + (v * v + 1.0).sqrt()).ln() * d1 + d4
+    }
+
+    /// Normalized tendon force f_T(l̃ᵀ) = c1 exp(kT (l̃ᵀ − c2)) − c3 + shift.
     pub fn tendon_force_length<T: Scalar>(&self, norm_tendon_length: T) -> T {
-        ((norm_tendon_length - C2) * self.tendon_stiffness).exp() * C1 - C3
+        let c = &self.curves.tendon;
+        ((norm_tendon_length - c.c2) * self.tendon_stiffness).exp() * c.c1 - (c.c3 - c.shift)
     }
 
     /// Inverse tendon curve: l̃ᵀ(F̃ᵀ).
     pub fn tendon_length_from_force<T: Scalar>(&self, norm_tendon_force: T) -> T {
-        ((norm_tendon_force + C3) / C1).ln() / self.tendon_stiffness + C2
+        let c = &self.curves.tendon;
+        ((norm_tendon_force + (c.c3 - c.shift)) / c.c1).ln() / self.tendon_stiffness + c.c2
+    }
+
+    /// Slope of the tendon curve d f_T / d l̃ᵀ at l̃ᵀ.
+    pub fn tendon_stiffness_at<T: Scalar>(&self, norm_tendon_length: T) -> T {
+        let c = &self.curves.tendon;
+        ((norm_tendon_length - c.c2) * self.tendon_stiffness).exp() * (c.c1 * self.tendon_stiffness)
     }
 }
 
@@ -183,6 +253,8 @@ impl<T: Scalar> MtuOutputs<T> {
             optimal_fiber_length: p.optimal_fiber_length,
             active_fiber_force: self.active_fiber_force,
             passive_fiber_force: self.passive_fiber_force,
+            damping_force: self.damping_force,
+            strength: p.active_force_scale,
             normalized_fiber_length: self.normalized_fiber_length,
             fiber_velocity: self.fiber_velocity,
             active_force_length_multiplier: self.active_force_length_multiplier,
@@ -211,7 +283,7 @@ pub fn mtu<T: Scalar>(
     let cos_a = lm_along / lm;
     let pennation = (T::from(w) / lm).asin();
     // Tendon velocity from dF̃ᵀ/dt: d l̃ᵀ/dt = (dF̃ᵀ/dt) / f_T'(l̃ᵀ).
-    let dft_dlt = ((lt_norm - C2) * p.tendon_stiffness).exp() * (C1 * p.tendon_stiffness);
+    let dft_dlt = p.tendon_stiffness_at(lt_norm);
     let vt_norm = norm_tendon_force_dot / dft_dlt;
     let vt = vt_norm * p.tendon_slack_length;
     let vm_along = mtu_speed - vt;
@@ -219,7 +291,7 @@ pub fn mtu<T: Scalar>(
     let vm_norm = vm / (p.max_contraction_velocity * p.optimal_fiber_length);
     // Multipliers and forces (seed eq. 5: weakness scales the active part).
     let fl = p.active_force_length(lm_norm);
-    let fv = force_velocity(vm_norm);
+    let fv = p.force_velocity(vm_norm);
     let fpe = p.passive_force_length(lm_norm);
     let fmax = p.max_isometric_force;
     let active = a * fl * fv * (fmax * p.active_force_scale);

@@ -5,6 +5,7 @@
 
 pub mod bounds;
 pub mod collocation;
+pub mod evaluate;
 pub mod hyper_dual;
 pub mod names;
 pub mod point;

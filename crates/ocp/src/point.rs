@@ -12,8 +12,8 @@ use predgait_model::force_elements::{ActuatorKind, ForceElements};
 use predgait_model::function::Function;
 use predgait_model::kinematics::{forward_kinematics_subset, BodySubset, KinematicsData, Stage};
 use predgait_model::math::{Scalar, Vec3};
-use predgait_model::metabolics::muscle_rates;
-use predgait_model::muscle::mtu;
+use predgait_model::metabolics::{muscle_rates, MetabolicRates};
+use predgait_model::muscle::{mtu, MtuOutputs};
 use predgait_model::muscle_set::MuscleSet;
 use predgait_model::muscle_surrogate::SurrogateSet;
 use predgait_model::passive::SpringGeneralizedForce;
@@ -115,6 +115,19 @@ pub struct MuscleOutputs<T> {
     pub tendon_force: T,
     /// Moment arms about the spanned coordinates (first `coordinate_indices.len()`).
     pub moment_arms: [T; MAX_SPANNED],
+}
+
+/// One muscle's geometry, MTU state and metabolic rates at a point
+/// ([`PointDynamics::muscle_state`]).
+#[derive(Debug, Clone, Copy)]
+pub struct MuscleState<T> {
+    /// MTU length (m) and lengthening speed (m/s).
+    pub length: T,
+    pub speed: T,
+    /// Moment arms about the spanned coordinates (first `coordinate_indices.len()`).
+    pub moment_arms: [T; MAX_SPANNED],
+    pub mtu: MtuOutputs<T>,
+    pub metabolic: MetabolicRates<T>,
 }
 
 /// Everything needed to evaluate the point dynamics.
@@ -367,6 +380,25 @@ impl PointDynamics {
     /// bounds and the metabolic rate. Its generalized forces are
     /// `−moment_arms[j] · tendon_force` on the spanned coordinates.
     pub fn eval_muscle<T: Scalar>(&self, m: usize, q: &[T], qd: &[T], [a, ft, da, dft]: [T; 4]) -> MuscleOutputs<T> {
+        let st = self.muscle_state(m, q, qd, [a, ft, dft]);
+        // Activation-rate bounds (De Groote 2016): with z = 0.5 + 1.5a,
+        // ȧ τ_act z − (1 − a) ≤ 0 and ȧ τ_deact / z + a ≥ 0.
+        let ad: &ActivationDynamics = &self.muscles.activation[m];
+        let z = a * 1.5 + 0.5;
+        MuscleOutputs {
+            hill_residual: st.mtu.equilibrium_residual,
+            activation_rate_upper: da * z * ad.activation_time_constant + a - 1.0,
+            activation_rate_lower: da * ad.deactivation_time_constant / z + a,
+            metabolic_rate: st.metabolic.total,
+            tendon_force: st.mtu.tendon_force,
+            moment_arms: st.moment_arms,
+        }
+    }
+
+    /// Muscle `m`'s MTU geometry (surrogate length, lengthening speed and
+    /// moment arms), De Groote 2016 MTU state and Bhargava 2004 rates at
+    /// the spanned coordinates' `q`, `q̇` and its `[a, F̃ᵀ, dF̃ᵀ/dt]`.
+    pub fn muscle_state<T: Scalar>(&self, m: usize, q: &[T], qd: &[T], [a, ft, dft]: [T; 3]) -> MuscleState<T> {
         let s = &self.surrogates.muscles[m];
         let nc = s.coordinate_indices.len();
         let mut moment_arms = [T::zero(); MAX_SPANNED];
@@ -375,25 +407,21 @@ impl PointDynamics {
         for j in 0..nc {
             speed -= moment_arms[j] * qd[j];
         }
+        let (mtu, metabolic) = self.muscle_at_length(m, length, speed, [a, ft, dft]);
+        MuscleState { length, speed, moment_arms, mtu, metabolic }
+    }
+
+    /// Muscle `m`'s De Groote 2016 MTU state and Bhargava 2004 rates at MTU
+    /// length `length` and lengthening speed `speed`.
+    pub fn muscle_at_length<T: Scalar>(&self, m: usize, length: T, speed: T, [a, ft, dft]: [T; 3]) -> (MtuOutputs<T>, MetabolicRates<T>) {
         let p = &self.muscles.params[m];
-        let o = mtu(p, a, ft, dft, length, speed);
-        // Activation-rate bounds (De Groote 2016): with z = 0.5 + 1.5a,
-        // ȧ τ_act z − (1 − a) ≤ 0 and ȧ τ_deact / z + a ≥ 0.
-        let ad: &ActivationDynamics = &self.muscles.activation[m];
-        let z = a * 1.5 + 0.5;
+        let mtu = mtu(p, a, ft, dft, length, speed);
         // Metabolic rate with activation standing in for excitation, as
         // PredSim does in its cost (smooth; the excitation recovered from
         // (a, ȧ) has a kink at ȧ = 0).
-        let e = a;
-        let r = muscle_rates(&self.muscles.metabolics, &self.muscles.metabolic[m], &self.length_dependence, &o.metabolic_inputs(p, e, a));
-        MuscleOutputs {
-            hill_residual: o.equilibrium_residual,
-            activation_rate_upper: da * z * ad.activation_time_constant + a - 1.0,
-            activation_rate_lower: da * ad.deactivation_time_constant / z + a,
-            metabolic_rate: r.total,
-            tendon_force: o.tendon_force,
-            moment_arms,
-        }
+        let metabolic =
+            muscle_rates(&self.muscles.metabolics, &self.muscles.metabolic[m], &self.length_dependence, &mtu.metabolic_inputs(p, a, a));
+        (mtu, metabolic)
     }
 
     /// The terms of `part` of the skeleton's outputs alone (no muscles; all

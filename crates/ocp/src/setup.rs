@@ -41,6 +41,17 @@ impl MetabolicModel {
     }
 }
 
+/// Which constants the De Groote 2016 muscle's curves have
+/// ([`predgait_model::muscle::MuscleCurves`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MuscleCurvesChoice {
+    /// De Groote et al. (2016) as published, PredSim's (tendon curve
+    /// shifted per kT).
+    PredSim,
+    /// OpenSim 4's DeGrooteFregly2016Muscle (f_L(1) = f_V(0) = 1, f_T(1) = 0).
+    OpenSim,
+}
+
 /// A distance constraint by body names (see [`DistanceConstraint`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DistanceSpec {
@@ -145,6 +156,7 @@ pub struct SimulationSettings {
     /// Tendon stiffness kT for every muscle (PredSim: 35); None: from the
     /// tendon strain at one normalized force as OpenSim.
     pub tendon_stiffness: Option<f64>,
+    pub muscle_curves: MuscleCurvesChoice,
     pub activation_dynamics_smoothing: f64,
     pub metabolic_smoothing: f64,
     pub metabolic_model: MetabolicModel,
@@ -201,6 +213,7 @@ impl Default for SimulationSettings {
             predsim_limit_torques: true,
             tendon_stiffness_scale: Vec::new(),
             tendon_stiffness: Some(35.0),
+            muscle_curves: MuscleCurvesChoice::PredSim,
             activation_dynamics_smoothing: 10.0,
             metabolic_smoothing: 10.0,
             metabolic_model: MetabolicModel::PredSim,
@@ -451,6 +464,12 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         if let Some(v) = o.tendon_slack_length {
             p.tendon_slack_length = v;
         }
+    }
+    for p in &mut muscles.params {
+        p.curves = match s.muscle_curves {
+            MuscleCurvesChoice::PredSim => predgait_model::muscle::MuscleCurves::predsim(p.tendon_stiffness),
+            MuscleCurvesChoice::OpenSim => predgait_model::muscle::MuscleCurves::OPENSIM,
+        };
     }
     let length_dependence = match s.metabolic_model {
         MetabolicModel::PredSim => {

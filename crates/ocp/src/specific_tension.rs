@@ -111,6 +111,37 @@ pub const PREDSIM_SPECIFIC_TENSIONS: &[(&str, f64)] = &[
     ("gastroc_l", 0.6981),
 ];
 
+/// The rows for the 2D models' lumped muscles in PredSim's table before its
+/// commit 8a7f413 (2026-01-15), which replaced them by the F_max-weighted
+/// means of their 3D muscles (get_specific_tension_2Dmodel.m): each was the
+/// value of one 3D muscle (hamstrings: bifemlh, glut_max: glut_max2,
+/// iliopsoas: psoas, vasti: vas_int, gastroc: med_gas). PredSim runs of
+/// the 2D CP models before 2026 (BCN_CP1's job30) used these.
+pub const PREDSIM_2024_LUMPED_TENSIONS: &[(&str, f64)] = &[
+    ("hamstrings_r", 0.62222),
+    ("glut_max_r", 0.74455),
+    ("iliopsoas_r", 1.5041),
+    ("vasti_r", 0.55263),
+    ("gastroc_r", 0.69865),
+    ("hamstrings_l", 0.62222),
+    ("glut_max_l", 0.74455),
+    ("iliopsoas_l", 1.5041),
+    ("vasti_l", 0.55263),
+    ("gastroc_l", 0.69865),
+];
+
+/// PredSim's table of before 2026 ([`PREDSIM_2024_LUMPED_TENSIONS`]) as
+/// (muscle, σ in Pa).
+pub fn predsim_2024_specific_tensions() -> Vec<(String, f64)> {
+    let mut t = predsim_specific_tensions();
+    for &(m, v) in PREDSIM_2024_LUMPED_TENSIONS {
+        if let Some(row) = t.iter_mut().find(|r| r.0 == m) {
+            row.1 = v * 1e6;
+        }
+    }
+    t
+}
+
 /// PredSim's table as (muscle, σ in Pa).
 pub fn predsim_specific_tensions() -> Vec<(String, f64)> {
     PREDSIM_SPECIFIC_TENSIONS.iter().map(|&(m, s)| (m.to_string(), s * 1e6)).collect()

@@ -465,7 +465,8 @@ impl GaitNlp {
         (i >= 2 * l.nq + 2 * l.nm).then(|| 1.0 / self.actuator_time_constant(i - 2 * l.nq - 2 * l.nm))
     }
 
-    fn actuator_time_constant(&self, k: usize) -> f64 {
+    /// Time constant τ (s) of activation actuator k (state order).
+    pub fn actuator_time_constant(&self, k: usize) -> f64 {
         let a = &self.dynamics.forces.actuators[self.dynamics.activation_actuators[k]];
         match &a.kind {
             predgait_model::force_elements::ActuatorKind::Activation(x) => x.activation_time_constant,

@@ -5,13 +5,13 @@
 use crate::solve_settings::SolveSettings;
 use crate::strategy::Strategy;
 use predgait_formats::sim_config::{
-    BoundsRow, ContactSection, DistanceEntry, GaitCycle, Hessian, IpoptSection, MetabolicModelName, ObjectiveScaling, PerStage,
-    SimulationSection, StrategyName, WeightsSection,
+    BoundsRow, ContactSection, DistanceEntry, GaitCycle, Hessian, IpoptSection, MetabolicModelName, MuscleCurvesName, ObjectiveScaling,
+    PerStage, SimulationSection, StrategyName, WeightsSection,
 };
 use predgait_formats::{FormatError, SimConfig};
 use predgait_ipopt::OptionValue;
 use predgait_ocp::bounds::{CoordinateBounds, CoordinateBoundsSource};
-use predgait_ocp::setup::{ContactOverride, DistanceSpec, MetabolicModel, SimulationSettings};
+use predgait_ocp::setup::{ContactOverride, DistanceSpec, MetabolicModel, MuscleCurvesChoice, SimulationSettings};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -207,6 +207,12 @@ fn resolve_simulation(t: &SimulationSection, path: &Path, c: &Check, s: &mut Sim
     if let Some(v) = t.metabolic_smoothing {
         s.metabolic_smoothing = c.positive(v, &key("metabolic_smoothing"))?;
     }
+    if let Some(c) = t.muscle_curves {
+        s.muscle_curves = match c {
+            MuscleCurvesName::Predsim => MuscleCurvesChoice::PredSim,
+            MuscleCurvesName::Opensim => MuscleCurvesChoice::OpenSim,
+        };
+    }
     if let Some(m) = t.metabolic_model {
         s.metabolic_model = match m {
             MetabolicModelName::Predsim => MetabolicModel::PredSim,
@@ -217,10 +223,13 @@ fn resolve_simulation(t: &SimulationSection, path: &Path, c: &Check, s: &mut Sim
         s.specific_tension = c.positive(v, &key("specific_tension"))?;
     }
     if let Some(name) = &t.specific_tensions {
-        s.specific_tensions =
+        s.specific_tensions = if name == "predsim-2024" {
+            predgait_ocp::specific_tension::predsim_2024_specific_tensions()
+        } else {
             muscle_table(path, name, &key("specific_tensions"), predgait_ocp::specific_tension::predsim_specific_tensions, |t, f| {
                 predgait_ocp::specific_tension::read_specific_tensions_csv(t, f)
-            })?;
+            })?
+        };
     }
     if let Some(name) = &t.slow_twitch_ratios {
         s.slow_twitch_ratios =
@@ -307,6 +316,16 @@ fn resolve_solve(t: &IpoptSection, c: &Check) -> Result<SolveSettings, FormatErr
     }
     if let Some(b) = t.carry_inertia_correction {
         ip.carry_inertia_correction = b;
+    }
+    if let Some(v) = t.divergence_dual_infeasibility {
+        ip.divergence.0 = c.positive(v, "ipopt.divergence_dual_infeasibility")?;
+    }
+    if let Some(k) = t.divergence_iterations {
+        c.require(k >= 1, "ipopt.divergence_iterations", format!("expected an integer ≥ 1, found {k}"))?;
+        ip.divergence.1 = k;
+    }
+    if let Some(v) = t.time_limit {
+        ip.time_limit = Some(c.positive(v, "ipopt.time_limit")?);
     }
     if let Some(stages) = &t.mesh_continuation {
         ip.mesh_continuation = stages.iter().map(|&n| c.mesh(n, "ipopt.mesh_continuation")).collect::<Result<_, _>>()?;
@@ -479,6 +498,10 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         tendon_stiffness_scale: (!s.tendon_stiffness_scale.is_empty()).then(|| map(&s.tendon_stiffness_scale)),
         activation_dynamics_smoothing: Some(s.activation_dynamics_smoothing),
         metabolic_smoothing: Some(s.metabolic_smoothing),
+        muscle_curves: Some(match s.muscle_curves {
+            MuscleCurvesChoice::PredSim => MuscleCurvesName::Predsim,
+            MuscleCurvesChoice::OpenSim => MuscleCurvesName::Opensim,
+        }),
         metabolic_model: Some(match s.metabolic_model {
             MetabolicModel::PredSim => MetabolicModelName::Predsim,
             MetabolicModel::OpenSim => MetabolicModelName::Opensim,
@@ -525,6 +548,9 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
             .then(|| PerStage::Each(ip.coarse_exact_hessian.iter().map(|&e| hessian(e)).collect())),
         mesh_continuation_tol: ip.coarse_tol,
         mesh_continuation_memory: None,
+        divergence_dual_infeasibility: Some(ip.divergence.0),
+        divergence_iterations: Some(ip.divergence.1),
+        time_limit: ip.time_limit,
         options: ip.options.iter().map(|(k, v)| (k.clone(), toml_value(v))).collect(),
         mesh_continuation_options: ip
             .coarse_options

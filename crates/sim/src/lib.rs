@@ -9,6 +9,8 @@
 //! - [`mesh_solve`]: one IPOPT solve on one mesh, every output file written;
 //! - [`simulate`]: several guesses and mesh continuation around it, run by an
 //!   [`executor`] (this process, or child `predgait simulate` processes);
+//! - [`evaluate`]: the problem's cost and physics at a given trajectory
+//!   (predgait's or PredSim's), compared with PredSim's own figures;
 //! - [`progress`]: where the progress lines go.
 //!
 //! ```no_run
@@ -32,6 +34,7 @@
 
 pub mod config;
 pub mod error;
+pub mod evaluate;
 pub mod executor;
 pub mod job;
 pub mod mesh_solve;

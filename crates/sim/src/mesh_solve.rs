@@ -7,6 +7,7 @@ use crate::config::settings_toml;
 use crate::error::SimError;
 use crate::job::Job;
 use crate::progress::Progress;
+use crate::SolveSettings;
 use predgait_formats::summary::{DualResidual, Sides};
 use predgait_formats::Summary;
 use predgait_ipopt::OptionValue;
@@ -116,15 +117,19 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
         opts.output_file = Some(predgait_ipopt::OutputFile { path: out.join("ipopt.log"), print_level: 5 });
     }
     let start = nlp.guess.clone();
+    let mut watch = SolveWatch::new(ip);
     let (r, multipliers) = predgait_ocp::solve::solve_from(&mut nlp, start, warm.as_ref().map(|w| &w.multipliers), &opts, |it| {
         if it.iter % 10 == 0 {
             // IPOPT reports the iteration that enters restoration twice; `r` marks it as IPOPT does.
             let r = if it.restoration { "r" } else { " " };
             note(&format!("{:5}{r}{:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed));
         }
-        true
+        watch.go_on(it.inf_du, it.elapsed)
     })
     .map_err(SimError::Solver)?;
+    if let Some(why) = &watch.stopped {
+        note(&format!("stopped: {why}"));
+    }
     use predgait_ipopt::SolveStatus::{InvalidOption, InvalidProblemDefinition, NotEnoughDegreesOfFreedom};
     if matches!(r.status, InvalidOption | InvalidProblemDefinition | NotEnoughDegreesOfFreedom) {
         // IPOPT refused the problem or an option before iterating: an error, not a result.
@@ -164,8 +169,8 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     let objective = nlp.objective(&x);
     let summary = Summary {
         // A NaN objective is no optimum, whatever IPOPT's status.
-        converged: r.status.is_success() && objective.is_finite(),
-        status: r.status.to_string(),
+        converged: r.status.is_success() && objective.is_finite() && watch.stopped.is_none(),
+        status: watch.stopped.clone().unwrap_or_else(|| r.status.to_string()),
         iterations: i64::from(r.iterations),
         objective,
         cost_terms: cost_terms(&nlp, &x),
@@ -190,4 +195,55 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     let file = out.join("summary.json");
     summary.write(&file).map_err(|e| SimError::io(&file, e))?;
     Ok(summary)
+}
+
+/// Stops a solve that diverges (dual infeasibility above a threshold for
+/// many iterations in a row) or runs past its time limit, and says why.
+struct SolveWatch {
+    threshold: f64,
+    iterations: i32,
+    time_limit: Option<f64>,
+    above: i32,
+    stopped: Option<String>,
+}
+
+impl SolveWatch {
+    fn new(ip: &SolveSettings) -> Self {
+        SolveWatch { threshold: ip.divergence.0, iterations: ip.divergence.1, time_limit: ip.time_limit, above: 0, stopped: None }
+    }
+
+    /// Whether IPOPT goes on after an iteration with dual infeasibility
+    /// `inf_du` at `elapsed` seconds.
+    fn go_on(&mut self, inf_du: f64, elapsed: f64) -> bool {
+        self.above = if inf_du > self.threshold || !inf_du.is_finite() { self.above + 1 } else { 0 };
+        if self.above >= self.iterations {
+            self.stopped = Some(format!(
+                "Diverged: dual infeasibility above {:.0e} for {} iterations in a row (ipopt.divergence_dual_infeasibility, ipopt.divergence_iterations)",
+                self.threshold, self.iterations
+            ));
+        } else if let Some(t) = self.time_limit.filter(|&t| elapsed > t) {
+            self.stopped = Some(format!("Time limit: stopped after {elapsed:.0} s (ipopt.time_limit = {t} s)"));
+        }
+        self.stopped.is_none()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SolveWatch;
+
+    #[test]
+    fn stops_a_diverging_or_overlong_solve() {
+        let ip = crate::SolveSettings { divergence: (1e10, 3), time_limit: Some(100.0), ..Default::default() };
+        let mut w = SolveWatch::new(&ip);
+        // Two iterations above, one below: the count starts again.
+        assert!(w.go_on(1e11, 1.0) && w.go_on(1e12, 2.0) && w.go_on(1.0, 3.0));
+        assert!(w.go_on(1e11, 4.0) && w.go_on(f64::NAN, 5.0));
+        assert!(!w.go_on(1e13, 6.0));
+        assert!(w.stopped.as_ref().unwrap().starts_with("Diverged"), "{:?}", w.stopped);
+        let mut w = SolveWatch::new(&ip);
+        assert!(w.go_on(1.0, 99.0));
+        assert!(!w.go_on(1.0, 101.0));
+        assert!(w.stopped.as_ref().unwrap().starts_with("Time limit"), "{:?}", w.stopped);
+    }
 }

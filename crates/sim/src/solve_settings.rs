@@ -35,7 +35,18 @@ pub struct SolveSettings {
     /// IPOPT options of the coarse stages only, over `options`: one value
     /// for every stage, or one per stage.
     pub coarse_options: Vec<(String, Vec<OptionValue>)>,
+    /// A solve whose dual infeasibility stays above `.0` for `.1`
+    /// iterations in a row is stopped and reported as diverged.
+    pub divergence: (f64, i32),
+    /// Wall-time limit (s) of one IPOPT solve; stopped and reported as not
+    /// converged when reached.
+    pub time_limit: Option<f64>,
 }
+
+/// The default divergence rule: inf_du above 1e10 for 100 iterations. A
+/// converging PredSim-type solve has inf_du below ~1e4 after its first
+/// iterations (its scaled problem); a diverging one climbs past 1e12.
+pub const DIVERGENCE: (f64, i32) = (1e10, 100);
 
 impl Default for SolveSettings {
     /// PredSim's: tol 1e-4, adaptive mu, limited-memory Hessian, one mesh.
@@ -54,6 +65,8 @@ impl Default for SolveSettings {
             coarse_exact_hessian: Vec::new(),
             coarse_tol: None,
             coarse_options: Vec::new(),
+            divergence: DIVERGENCE,
+            time_limit: None,
         }
     }
 }

@@ -117,7 +117,10 @@ fn outcome_text(o: &Outcome) -> String {
 
 fn run_cmd(args: &RunArgs) -> Result<CliOutcome, String> {
     let study = load(&args.study)?;
-    let exec = CommandExecutor::from_study(study.solver.as_deref())?;
+    let exec = CommandExecutor {
+        time_limit: Some(std::time::Duration::from_secs_f64(study.solve_time_limit)),
+        ..CommandExecutor::from_study(study.solver.as_deref())?
+    };
     let workers = args.workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let n = plan(&study).len();
     eprintln!("study {}: {n} solves, {workers} workers, results in {}", study.name, study.out.display());
@@ -189,7 +192,10 @@ fn task_cmd(args: &TaskArgs) -> Result<CliOutcome, String> {
             id.parse().map_err(|_| format!("task ID: expected a non-negative integer, found '{id}'"))?
         }
     };
-    let exec = CommandExecutor::from_study(study.solver.as_deref())?;
+    let exec = CommandExecutor {
+        time_limit: Some(std::time::Duration::from_secs_f64(study.solve_time_limit)),
+        ..CommandExecutor::from_study(study.solver.as_deref())?
+    };
     let (spec, o) = runner::run_task(&study, &exec, index)?;
     println!("task {index}: {} {}", spec.id(), outcome_text(&o));
     match o {

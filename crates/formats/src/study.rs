@@ -13,6 +13,7 @@
 //! solver = ["predgait"]                       # optional: command implementing the personalize /
 //!                                             # simulate CLI contract (default: this executable)
 //! pass_personalization = true                 # add --personalization FILE --variant M to simulate (default)
+//! solve_time_limit = 3600                     # s per solver command; a solve still running is killed (default)
 //!
 //! [analysis]
 //! alpha = 0.05                                # SPM1D significance level (two-tailed)
@@ -74,7 +75,17 @@ pub struct Study {
     /// Give simulate `--personalization FILE --variant M` (default true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pass_personalization: Option<bool>,
+    /// Wall-clock limit of one solver command in seconds (default
+    /// [`DEFAULT_SOLVE_TIME_LIMIT`]): a solve still running then is killed
+    /// and recorded as failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solve_time_limit: Option<f64>,
 }
+
+/// The default per-solve wall-clock limit (s): a 3D solve of 100 intervals
+/// takes 3–5 min on 2 cores, a 2D CP solve under 5 min, PredSim's own 3D
+/// run 94 min; an hour stops a hung solve without cutting a slow one.
+pub const DEFAULT_SOLVE_TIME_LIMIT: f64 = 3600.0;
 
 /// `[analysis]`.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
@@ -138,6 +149,9 @@ impl StudyFile {
             if !list.iter().any(|m| m == "GEN") {
                 return err("models", "GEN is required (every comparison is against it)".into());
             }
+        }
+        if let Some(t) = s.solve_time_limit.filter(|t| !(t.is_finite() && *t > 0.0)) {
+            return err("solve_time_limit", format!("must be a positive number of seconds, found {t}"));
         }
         if s.solver.as_ref().is_some_and(|v| v.is_empty()) {
             return err("solver", "empty command".into());

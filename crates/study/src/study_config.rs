@@ -47,6 +47,8 @@ pub struct Study {
     /// Program and leading arguments; `None`: the running predgait executable.
     pub solver: Option<Vec<String>>,
     pub pass_personalization: bool,
+    /// Wall-clock limit of one solver command (s).
+    pub solve_time_limit: f64,
     pub alpha: f64,
 }
 
@@ -124,6 +126,7 @@ pub fn read_study(path: &Path) -> Result<Study, FormatError> {
         models,
         solver,
         pass_personalization: s.pass_personalization.unwrap_or(true),
+        solve_time_limit: s.solve_time_limit.unwrap_or(predgait_formats::study::DEFAULT_SOLVE_TIME_LIMIT),
         alpha,
     })
 }

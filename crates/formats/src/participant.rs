@@ -13,13 +13,17 @@
 //! height = 1.40                   # m (optional)
 //! model_height = 1.70             # m (optional: the generic model's height;
 //!                                 #  with `height`, lengths scale by their ratio)
-//! speed = 1.124                   # m/s
+//! speed = 1.124                   # m/s (optional for the study: measured from the markers)
 //! exam = "CE_BCN_CP1.xlsx"        # .xlsx, .csv or .toml
 //! gait = ["CP4_T0_10_L_IK.mot", "walk01_IK.mot"]   # measured IK trials
 //!
 //! [gait_events."CP4_T0_10_L_IK.mot"]   # heel-strike times (s) per side in that trial
 //! left = [1.59, 2.86]
 //! right = []
+//!
+//! [gait_events."right_2D/T10_IK.mot"] # or heel strikes and toe offs from marker trajectories
+//! markers = "markers/T10.trc"          # (Zeni et al. 2008; walking speed from the PSIS markers)
+//! sides = ["right"]                    # the legs this IK serves (default both)
 //!
 //! [gait_events."walk01_IK.mot"]        # or heel strikes from the vertical GRF onset
 //! grf = "walk01_grf.mot"
@@ -78,9 +82,10 @@ pub struct Participant {
     /// by height / model_height.
     #[serde(default, deserialize_with = "some_number", skip_serializing_if = "Option::is_none")]
     pub model_height: Option<f64>,
-    /// Imposed walking speed, m/s, in (0, 5].
-    #[serde(deserialize_with = "number")]
-    pub speed: f64,
+    /// Imposed walking speed, m/s, in (0, 5]. `predgait personalize` does not use it; the study
+    /// measures it from the marker trials when it is not given.
+    #[serde(default, deserialize_with = "some_number", skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
     /// Clinical exam (.xlsx, .csv or .toml). Required by `predgait personalize`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exam: Option<PathBuf>,
@@ -89,9 +94,11 @@ pub struct Participant {
     pub gait: Option<Vec<PathBuf>>,
 }
 
-/// `[gait_events."TRIAL"]`: heel strikes per side, typed in (`left`, `right`) or detected from
-/// the vertical ground reaction force in `grf` (columns `grf_left`, `grf_right`; a side with a
-/// typed-in list keeps it). A side with neither has no heel strikes.
+/// `[gait_events."TRIAL"]`: heel strikes per side, detected from the marker trajectories in
+/// `markers` (for the legs in `sides`, default both), detected from the vertical ground reaction
+/// force in `grf` (columns `grf_left`, `grf_right`), or typed in (`left`, `right`) — in that
+/// order of preference; each side has one source (two for one side are an error). A side with
+/// none has no heel strikes.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GaitEvents {
@@ -113,12 +120,24 @@ pub struct GaitEvents {
     /// Contact threshold, N (default [`DEFAULT_GRF_THRESHOLD_N`]).
     #[serde(default, deserialize_with = "some_number", skip_serializing_if = "Option::is_none")]
     pub grf_threshold: Option<f64>,
+    /// Marker trajectories (.trc) recorded with the trial.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub markers: Option<PathBuf>,
+    /// The legs whose events come from `markers` (`"left"`, `"right"`; default both): the legs
+    /// this IK trial serves (a 2D IK per side holds one valid leg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sides: Option<Vec<String>>,
 }
 
 impl GaitEvents {
     /// The contact threshold, N.
     pub fn threshold(&self) -> f64 {
         self.grf_threshold.unwrap_or(DEFAULT_GRF_THRESHOLD_N)
+    }
+
+    /// Whether the events of `side` (`"left"` or `"right"`) come from the markers.
+    pub fn from_markers(&self, side: &str) -> bool {
+        self.markers.is_some() && self.sides.as_ref().is_none_or(|s| s.iter().any(|x| x == side))
     }
 }
 
@@ -209,7 +228,7 @@ impl ParticipantFile {
                 return err(field(&format!("gait[{i}]")), "expected a file name, found \"\"".into());
             }
         }
-        for (k, v) in [("mass", p.mass), ("height", p.height), ("model_height", p.model_height), ("speed", Some(p.speed))] {
+        for (k, v) in [("mass", p.mass), ("height", p.height), ("model_height", p.model_height), ("speed", p.speed)] {
             if let Some(v) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
                 return err(field(k), format!("must be positive, found {v}"));
             }
@@ -225,8 +244,8 @@ impl ParticipantFile {
         if p.model_height.is_some() && p.height.is_none() {
             return err(field("model_height"), "given without the participant's height".into());
         }
-        if p.speed > 5.0 {
-            return err(field("speed"), format!("walking speed must be at most 5 m/s, found {}", p.speed));
+        if let Some(v) = p.speed.filter(|v| *v > 5.0) {
+            return err(field("speed"), format!("walking speed must be at most 5 m/s, found {v}"));
         }
         let gait = p.gait.as_deref().unwrap_or_default();
         for (trial, e) in self.gait_events.iter().flatten() {
@@ -239,8 +258,35 @@ impl ParticipantFile {
                     return err(format!("{sec}.{side}"), format!("heel-strike times must be finite, found {v}"));
                 }
             }
-            if e.grf.as_ref().is_some_and(|g| g.as_os_str().is_empty()) {
-                return err(format!("{sec}.grf"), "expected a non-empty string, found \"\"".into());
+            for (k, v) in [("grf", &e.grf), ("markers", &e.markers)] {
+                if v.as_ref().is_some_and(|g| g.as_os_str().is_empty()) {
+                    return err(format!("{sec}.{k}"), "expected a non-empty string, found \"\"".into());
+                }
+            }
+            match (&e.markers, &e.sides) {
+                (None, Some(_)) => return err(format!("{sec}.sides"), "given without markers = \"FILE.trc\"".into()),
+                (_, Some(sides)) => {
+                    if sides.is_empty() {
+                        return err(format!("{sec}.sides"), "no legs (give \"left\", \"right\" or both)".into());
+                    }
+                    for (i, s) in sides.iter().enumerate() {
+                        if s != "left" && s != "right" || sides[..i].contains(s) {
+                            return err(format!("{sec}.sides[{i}]"), format!("expected \"left\" or \"right\", once each, found \"{s}\""));
+                        }
+                    }
+                }
+                _ => {}
+            }
+            for (side, list, col) in [("left", &e.left, &e.grf_left), ("right", &e.right, &e.grf_right)] {
+                if e.from_markers(side) && (list.is_some() || col.is_some()) {
+                    let key = if list.is_some() { side.to_string() } else { format!("grf_{side}") };
+                    return err(
+                        format!("{sec}.{key}"),
+                        format!(
+                            "the {side} events come from markers (one source per side): remove {key}, or leave \"{side}\" out of sides"
+                        ),
+                    );
+                }
             }
             match &e.grf {
                 None => {
@@ -250,7 +296,7 @@ impl ParticipantFile {
                 }
                 Some(_) => {
                     for (side, list, col) in [("left", &e.left, &e.grf_left), ("right", &e.right, &e.grf_right)] {
-                        if list.is_none() && col.is_none() {
+                        if list.is_none() && col.is_none() && !e.from_markers(side) {
                             return err(
                                 format!("{sec}.grf_{side}"),
                                 format!("missing (the GRF column under the {side} foot), or give {side} = [...]"),
@@ -384,7 +430,7 @@ mod tests {
         );
         let mut p = parse(&text).unwrap();
         let q = &p.participant;
-        assert_eq!((q.id.as_str(), q.speed, q.mass, q.height, q.model_height), ("BCN_CP1", 1.124, Some(31.0), Some(1.4), Some(1.7)));
+        assert_eq!((q.id.as_str(), q.speed, q.mass, q.height, q.model_height), ("BCN_CP1", Some(1.124), Some(31.0), Some(1.4), Some(1.7)));
         assert_eq!(q.model.as_deref(), Some(Path::new("m.osim")));
         let a = p.events(Path::new("a.mot")).unwrap();
         assert_eq!((a.left.as_deref(), a.right.as_deref(), a.threshold()), (Some(&[1.59, 2.86][..]), Some(&[][..]), 20.0));
@@ -403,7 +449,8 @@ mod tests {
 
     #[test]
     fn minimal_file_for_the_study_and_for_personalize() {
-        let p = parse("[participant]\nid = \"X\"\nspeed = 1\n").unwrap();
+        let p = parse("[participant]\nid = \"X\"\n").unwrap();
+        assert_eq!(p.participant.speed, None, "the study may measure the speed");
         assert!(p.gait().is_empty());
         assert_eq!((p.participant.model, p.participant.gait, p.gait_events), (None, None, None));
         parse(BASE).unwrap();
@@ -427,7 +474,6 @@ mod tests {
     #[test]
     fn missing_and_mistyped_values_are_named() {
         for (text, field, words) in [
-            (BASE.replace("speed = 1.124\n", ""), "participant.speed", "missing (required)"),
             (BASE.replace("id = \"BCN_CP1\"\n", ""), "participant.id", "missing (required)"),
             ("[gait_events]\n".to_string(), "participant", "missing [participant] table"),
             (format!("{BASE}height = \"tall\"\n"), "participant.height", "expected a number, found string \"tall\""),
@@ -497,6 +543,9 @@ mod tests {
             "left = [0.65]\nright = [0.1, 1.2]\n",
             "grf = \"g.mot\"\ngrf_left = \"l\"\ngrf_right = \"r\"\n",
             "grf = \"g.mot\"\nleft = [0.65]\ngrf_right = \"r\"\n",
+            "markers = \"w.trc\"\n",
+            "markers = \"w.trc\"\nsides = [\"left\"]\nright = [0.1, 1.2]\n",
+            "markers = \"w.trc\"\nsides = [\"right\"]\ngrf = \"g.mot\"\ngrf_left = \"l\"\n",
             "",
         ] {
             parse(&with(events)).unwrap_or_else(|e| panic!("{events}: {e}"));
@@ -511,6 +560,17 @@ mod tests {
             ),
             ("grf = 3\n", "gait_events.\"walk.mot\".grf", "expected"),
             ("left = [inf]\n", "gait_events.\"walk.mot\".left", "finite"),
+            ("markers = \"w.trc\"\nleft = [1.0]\n", "gait_events.\"walk.mot\".left", "come from markers (one source per side)"),
+            (
+                "markers = \"w.trc\"\nsides = [\"left\"]\ngrf = \"g.mot\"\ngrf_left = \"l\"\ngrf_right = \"r\"\n",
+                "gait_events.\"walk.mot\".grf_left",
+                "come from markers",
+            ),
+            ("sides = [\"left\"]\n", "gait_events.\"walk.mot\".sides", "without markers"),
+            ("markers = \"w.trc\"\nsides = []\n", "gait_events.\"walk.mot\".sides", "no legs"),
+            ("markers = \"w.trc\"\nsides = [\"left\", \"left\"]\n", "gait_events.\"walk.mot\".sides[1]", "once each"),
+            ("markers = \"w.trc\"\nsides = [\"up\"]\n", "gait_events.\"walk.mot\".sides[0]", "\"left\" or \"right\""),
+            ("markers = \"\"\n", "gait_events.\"walk.mot\".markers", "non-empty"),
         ] {
             let e = error(&with(events));
             assert_eq!(e.field, field, "{e}");

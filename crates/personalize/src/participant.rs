@@ -20,7 +20,8 @@ pub struct Participant {
     pub height: Option<f64>,
     /// Height of the (generic) model; with `height`, segment lengths are scaled.
     pub model_height: Option<f64>,
-    pub speed: f64,
+    /// Walking speed, m/s, when the file gives it (personalization does not use it).
+    pub speed: Option<f64>,
     pub exam: PathBuf,
     pub gait: Vec<PathBuf>,
 }

@@ -29,7 +29,7 @@ fn contract_fields_and_relative_paths() {
     assert_eq!(part.model, dir().join("sub/m.osim"));
     assert_eq!(part.exam, dir().join("sub/exam.csv"));
     assert_eq!(part.gait, vec![dir().join("sub/t1.mot")]);
-    assert_eq!((part.mass, part.height, part.speed), (Some(31.0), Some(1.4), 1.124));
+    assert_eq!((part.mass, part.height, part.speed), (Some(31.0), Some(1.4), Some(1.124)));
     assert_eq!(part.geo_model, None);
 }
 
@@ -47,7 +47,6 @@ fn malformed_participant_files_name_the_field() {
         (format!("[participant]\n{base}model_height = 1.7\n"), vec!["participant.model_height", "without the participant's height"]),
         (format!("[participant]\n{base}height = 1.2\nmodel_height = 17\n"), vec!["participant.model_height", "[0.3, 2.5]"]),
         (format!("[participant]\n{}", base.replace("speed = 1.0", "speed = nan")), vec!["participant.speed", "positive"]),
-        (format!("[participant]\n{}", base.replace("speed = 1.0\n", "")), vec!["participant.speed", "missing"]),
         (format!("[participant]\n{base}gait = [\"t1.mot\", 3]\n"), vec!["participant.gait[1]", "file name"]),
         (format!("[participant]\n{base}gait = \"t1.mot\"\n"), vec!["participant.gait", "array"]),
         (format!("[participant]\n{}", base.replace("id = \"X\"", "id = 4")), vec!["participant.id", "string"]),

@@ -5,7 +5,7 @@
 
 use crate::agreement::{beyond_mid, mean, pearson_r, rmsd, MedianIqr, MID_R, MID_RMSD_DEG};
 use crate::dofs::{Dof, Plane, Side, DOFS};
-use crate::gait_cycle::{measured_gait, MeasuredGait};
+use crate::gait_cycle::MeasuredGait;
 use crate::predicted::{predicted_curves, Curves};
 use crate::store::{plan, Store};
 use crate::study_config::Study;
@@ -129,7 +129,7 @@ fn plane_mean(metrics: &[Metric], model: &str, plane: Plane, f: impl Fn(&Metric)
 }
 
 fn analyse_participant(study: &Study, store: &Store, p: &crate::participant::Participant) -> Result<ParticipantAnalysis, String> {
-    let measured = measured_gait(&p.trials, &p.file.display().to_string())?;
+    let measured = p.measured.clone();
     let mut models = Vec::new();
     for m in &study.models {
         models.push(pick_best(study, store, &p.id, m)?);

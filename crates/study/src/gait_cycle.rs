@@ -1,8 +1,15 @@
 //! Measured gait: OpenSim IK trials cut into gait cycles at heel strikes, time-normalized to
 //! 0–100 % of the cycle (101 samples) and averaged over strides per side (seed: "Means and standard
 //! deviations of the experimental gait were calculated based on five to ten strides per side").
+//!
+//! Every complete stride of every trial is used, except those that cannot be: a stride reaching
+//! beyond the IK's frames (the lab's IK covers only part of the walk the markers saw), a stride
+//! from markers that does not hold exactly one toe off of its side (an event lost in a marker gap
+//! joins two strides into one) and a stride with an angle of failed IK ([`crate::ik_check`]). Each of those is rejected with a note
+//! ([`MeasuredGait::rejected`]).
 
 use crate::dofs::{Dof, Side, DOFS};
+use crate::ik_check::IkRanges;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -100,12 +107,6 @@ pub fn check_heel_strikes(trial: &Trial, side: Side, heel_strikes: &[f64]) -> Re
     Ok(())
 }
 
-/// Gait cycles between consecutive heel strikes of one side, checked against the trial's time range.
-pub fn cycles(trial: &Trial, side: Side, heel_strikes: &[f64], what: &str) -> Result<Vec<(f64, f64)>, String> {
-    check_heel_strikes(trial, side, heel_strikes).map_err(|e| format!("{what}: {e}"))?;
-    Ok(heel_strikes.windows(2).map(|w| (w[0], w[1])).collect())
-}
-
 /// Mean and sample standard deviation (n − 1) over strides, node by node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeanSd {
@@ -125,12 +126,70 @@ pub fn mean_sd(strides: &[Vec<f64>]) -> MeanSd {
     MeanSd { mean, sd, n_strides: n }
 }
 
-/// A trial of a participant with its heel-strike times per side (s).
+/// Where a side's gait events come from, in the order of preference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventSource {
+    /// Detected from marker trajectories ([`crate::marker_events`]).
+    Markers,
+    /// Detected from the vertical GRF onset ([`crate::gait_events`]).
+    ForcePlate,
+    /// Typed into the participant file.
+    Typed,
+}
+
+impl EventSource {
+    pub fn name(self) -> &'static str {
+        match self {
+            EventSource::Markers => "markers",
+            EventSource::ForcePlate => "force plate",
+            EventSource::Typed => "typed",
+        }
+    }
+}
+
+/// A trial of a participant with its heel-strike times per side (s), where they come from, and
+/// (from markers) the toe offs.
 #[derive(Debug, Clone)]
 pub struct TrialEvents {
     pub file: PathBuf,
     pub left: Vec<f64>,
     pub right: Vec<f64>,
+    /// Source of the left and right events (`None`: that side has none).
+    pub sources: [Option<EventSource>; 2],
+    /// Toe offs per side (left, right), s; detected from markers only.
+    pub toe_offs: [Vec<f64>; 2],
+    /// The marker file the events were detected from.
+    pub markers: Option<PathBuf>,
+}
+
+impl TrialEvents {
+    /// A trial with typed-in heel strikes.
+    pub fn typed(file: PathBuf, left: Vec<f64>, right: Vec<f64>) -> TrialEvents {
+        let src = |v: &Vec<f64>| (!v.is_empty()).then_some(EventSource::Typed);
+        TrialEvents { sources: [src(&left), src(&right)], file, left, right, toe_offs: Default::default(), markers: None }
+    }
+
+    /// The heel strikes of one side.
+    pub fn heel_strikes(&self, side: Side) -> &[f64] {
+        match side {
+            Side::Left => &self.left,
+            Side::Right => &self.right,
+        }
+    }
+
+    pub fn source(&self, side: Side) -> Option<EventSource> {
+        self.sources[crate::marker_events::side_index(side)]
+    }
+}
+
+/// One stride used: the trial, the side and its heel strikes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stride {
+    /// Index into the trials given to [`measured_gait`].
+    pub trial: usize,
+    pub side: Side,
+    pub start: f64,
+    pub end: f64,
 }
 
 /// Normalized strides and their mean ± SD per (DOF, side).
@@ -138,6 +197,10 @@ pub struct TrialEvents {
 pub struct MeasuredGait {
     pub strides: BTreeMap<(&'static str, Side), Vec<Vec<f64>>>,
     pub curves: BTreeMap<(&'static str, Side), MeanSd>,
+    /// The strides used, in trial order.
+    pub used: Vec<Stride>,
+    /// Strides not used and why (file, side, times, reason).
+    pub rejected: Vec<String>,
 }
 
 impl MeasuredGait {
@@ -147,13 +210,41 @@ impl MeasuredGait {
     }
 }
 
-/// Cut every trial into cycles at its heel strikes and average per side.
-pub fn measured_gait(trials: &[TrialEvents], what: &str) -> Result<MeasuredGait, String> {
+/// Cut every trial into cycles at its heel strikes and average per side. A cycle beyond the IK's
+/// frames, or (with `ranges`) with an angle of failed IK, is rejected with a note.
+pub fn measured_gait(trials: &[TrialEvents], ranges: Option<&IkRanges>, what: &str) -> Result<MeasuredGait, String> {
     let mut strides: BTreeMap<(&'static str, Side), Vec<Vec<f64>>> = BTreeMap::new();
-    for te in trials {
+    let (mut used, mut rejected) = (Vec::new(), Vec::new());
+    for (i, te) in trials.iter().enumerate() {
         let trial = read_trial(&te.file)?;
-        for (side, hs) in [(Side::Left, &te.left), (Side::Right, &te.right)] {
-            for (t0, t1) in cycles(&trial, side, hs, what)? {
+        let (first, last) = (trial.time[0], *trial.time.last().expect("a trial has at least two samples"));
+        for side in Side::BOTH {
+            let hs = te.heel_strikes(side);
+            if te.source(side) != Some(EventSource::Markers) {
+                // Typed and GRF events were checked against the trial when read; check again here
+                // for callers that build events themselves.
+                check_heel_strikes(&trial, side, hs).map_err(|e| format!("{what}: {e}"))?;
+            }
+            for w in hs.windows(2) {
+                let (t0, t1) = (w[0], w[1]);
+                let stride = format!("{}: {} stride {t0:.2}–{t1:.2} s", te.file.display(), side.name());
+                if t0 < first - TIME_EPS || t1 > last + TIME_EPS {
+                    rejected.push(format!("{stride}: beyond the IK's frames ({first:.2}–{last:.2} s)"));
+                    continue;
+                }
+                let from_markers = te.source(side) == Some(EventSource::Markers);
+                let toe_offs = te.toe_offs[crate::marker_events::side_index(side)].iter().filter(|t| **t > t0 && **t < t1).count();
+                if from_markers && toe_offs != 1 {
+                    // A stride has one toe off; two mean a heel strike between them was not
+                    // detected (a marker gap), none a toe off that was not.
+                    rejected.push(format!("{stride}: {toe_offs} toe offs detected in it, not one (an event lost in a marker gap)"));
+                    continue;
+                }
+                if let Some(why) = ranges.and_then(|r| r.failed_frame(&trial, side, t0, t1)) {
+                    rejected.push(format!("{stride}: {why}"));
+                    continue;
+                }
+                used.push(Stride { trial: i, side, start: t0, end: t1 });
                 for ((key, s), v) in &trial.angles {
                     if *s == side {
                         strides.entry((key, side)).or_default().push(normalize_cycle(&trial.time, v, t0, t1));
@@ -163,10 +254,11 @@ pub fn measured_gait(trials: &[TrialEvents], what: &str) -> Result<MeasuredGait,
         }
     }
     if strides.is_empty() {
-        return Err(format!("{what}: no complete gait cycle (each side needs two heel strikes in one trial)"));
+        let why = if rejected.is_empty() { String::new() } else { format!("; rejected: {}", rejected.join("; ")) };
+        return Err(format!("{what}: no complete gait cycle (each side needs two heel strikes in one trial){why}"));
     }
     let curves = strides.iter().map(|(k, s)| (*k, mean_sd(s))).collect();
-    Ok(MeasuredGait { strides, curves })
+    Ok(MeasuredGait { strides, curves, used, rejected })
 }
 
 #[cfg(test)]
@@ -208,7 +300,7 @@ mod tests {
         assert_eq!(t.time, vec![0.0, 0.1], "an identical repeated frame is dropped");
         let p = trial_file("bad", "dup2", "time\thip_flexion_l\n0\t1\n0\t2\n0.1\t3\n");
         assert!(read_trial(&p).unwrap_err().contains("repeats with different values"));
-        let e = measured_gait(&[TrialEvents { file: p.with_file_name("dup.mot"), left: vec![0.0], right: vec![] }], "P.toml").unwrap_err();
+        let e = measured_gait(&[TrialEvents::typed(p.with_file_name("dup.mot"), vec![0.0], vec![])], None, "P.toml").unwrap_err();
         assert!(e.contains("P.toml") && e.contains("no complete gait cycle"), "{e}");
         std::fs::remove_dir_all(p.parent().unwrap()).ok();
     }

@@ -5,7 +5,8 @@
 //! - execution: [`store`] (the result store, atomic per solve), [`executor`] (personalize / simulate
 //!   as subprocesses through their CLI contracts), [`runner`] (local workers, Slurm tasks, status),
 //!   [`slurm`] (sbatch job-array script);
-//! - measured and predicted gait: [`dofs`], [`gait_cycle`], [`gait_events`], [`predicted`];
+//! - measured and predicted gait: [`dofs`], [`gait_cycle`], [`gait_events`] (GRF),
+//!   [`marker_events`] (Zeni et al. 2008), [`walking_speed`], [`ik_check`], [`predicted`];
 //! - statistics: [`agreement`] (RMSD, Pearson r, median/IQR, MID), [`spm`] (SPM1D paired t-test with
 //!   random-field-theory inference, numerically equal to spm1d 0.4), [`shapley`](mod@shapley);
 //! - [`analysis`] (all of it from the store) and [`report`] (HTML/SVG, CSV, JSON).
@@ -20,7 +21,9 @@ pub mod error;
 pub mod executor;
 pub mod gait_cycle;
 pub mod gait_events;
+pub mod ik_check;
 pub mod inputs;
+pub mod marker_events;
 pub mod participant;
 pub mod predicted;
 pub mod report;
@@ -33,6 +36,7 @@ pub mod spm;
 pub mod store;
 pub mod study_config;
 pub mod svg;
+pub mod walking_speed;
 
 pub use error::{Sample, StatsError};
 pub use shapley::{shapley, EightModels, PairContributions, ShapleyResult};

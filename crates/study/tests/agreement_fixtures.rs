@@ -54,8 +54,8 @@ fn gait_cycles_match_numpy_interp() {
     std::fs::create_dir_all(&dir).unwrap();
     let mot = dir.join("trial_IK.mot");
     std::fs::write(&mot, t["mot"].as_str().unwrap()).unwrap();
-    let te = TrialEvents { file: mot, left: vec(&t["events"]["left"]), right: vec(&t["events"]["right"]) };
-    let g = measured_gait(&[te], "fixture").unwrap();
+    let te = TrialEvents::typed(mot, vec(&t["events"]["left"]), vec(&t["events"]["right"]));
+    let g = measured_gait(&[te], None, "fixture").unwrap();
     let mut worst = 0.0f64;
     let mut checked = 0;
     for (key, e) in t["expected"].as_object().unwrap() {

@@ -44,8 +44,8 @@ fn heel_strikes_from_grf_match_known_onsets() {
     // the same cycles as with typed-in events
     std::fs::write(dir.join("typed.toml"), toml("left = [0.65, 1.75, 2.85]\nright = [0.1, 1.2, 2.3]\n")).unwrap();
     let q = read_participant(&dir.join("typed.toml")).unwrap();
-    let a = predgait_study::gait_cycle::measured_gait(&p.trials, "grf").unwrap();
-    let b = predgait_study::gait_cycle::measured_gait(&q.trials, "typed").unwrap();
+    let a = predgait_study::gait_cycle::measured_gait(&p.trials, None, "grf").unwrap();
+    let b = predgait_study::gait_cycle::measured_gait(&q.trials, None, "typed").unwrap();
     for (k, c) in &a.curves {
         let d = c.mean.iter().zip(&b.curves[k].mean).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         assert!(d < 1e-6, "{k:?}: {d}");

@@ -31,6 +31,9 @@ fn killed_study_resumes_without_redoing_finished_solves() {
     let Some(()) = python_or_skip("killed_study_resumes_without_redoing_finished_solves") else { return };
     let dir = scratch("resume");
     let study = write_study(&dir, 2, None);
+    // two participants: SPM with the test's minimum lowered to them (the default, 5, refuses)
+    let text = std::fs::read_to_string(&study).unwrap();
+    std::fs::write(&study, format!("{text}\n[analysis]\nspm_min_participants = 2\n")).unwrap();
     let out = dir.join("out");
     // one stand-in log per run: solver processes still running when the first run is killed may
     // log after the kill, and must not be counted as calls of the re-run
@@ -99,13 +102,19 @@ fn killed_study_resumes_without_redoing_finished_solves() {
     let eff = sh["W"].as_f64().unwrap() + sh["C"].as_f64().unwrap() + sh["G"].as_f64().unwrap();
     assert!((eff - (o["WCG"].as_f64().unwrap() - o["GEN"].as_f64().unwrap())).abs() < 1e-12);
     assert!(a["participants"][1]["shapley"].as_object().unwrap().is_empty());
-    // SPM: 2 participants × 2 legs = 4 pairs per DOF, except CG (P2 has none)
+    // SPM: 2 participants × 2 legs = 4 pairs per DOF, except CG (P2 has none): one participant,
+    // below the minimum, refused
     let spm = a["spm"].as_array().unwrap();
     assert_eq!(spm.len(), 3 * 7, "3 sagittal DOFs × 7 models");
+    assert_eq!(a["spm_min_participants"], 2);
     for s in spm {
-        let want = if s["model"] == "CG" { 2 } else { 4 };
-        assert_eq!(s["n_pairs"], want, "{s}");
-        assert!(s["spm"]["zstar"].as_f64().is_some(), "{s}");
+        let (pairs, participants) = if s["model"] == "CG" { (2, 1) } else { (4, 2) };
+        assert_eq!((s["n_pairs"].as_u64(), s["n_participants"].as_u64()), (Some(pairs), Some(participants)), "{s}");
+        if s["model"] == "CG" {
+            assert!(s["spm"].is_null() && s["refused"].as_str().unwrap().contains("1 participant (2 pairs"), "{s}");
+        } else {
+            assert!(s["spm"]["zstar"].as_f64().is_some() && s["refused"].is_null(), "{s}");
+        }
     }
     for f in ["metrics.csv", "summary.csv", "outcomes.csv", "spm.csv", "spm_clusters.csv", "shapley.csv", "curves.csv", "selection.csv"] {
         assert!(out.join("analysis").join(f).is_file(), "{f}");
@@ -220,6 +229,8 @@ fn report_renders_in_headless_chromium() {
     };
     let dir = scratch("report");
     let study = write_study(&dir, 2, None);
+    let default_text = std::fs::read_to_string(&study).unwrap();
+    std::fs::write(&study, format!("{default_text}\n[analysis]\nspm_min_participants = 2\n")).unwrap();
     ok(&run(&["study", "run", study.to_str().unwrap()], &[]));
     spm_wiring_matches_the_stats_command(&dir);
     // a re-run with other settings is refused: finished solves would not match them
@@ -253,6 +264,21 @@ fn report_renders_in_headless_chromium() {
         println!("{}: {svgs} SVG charts in the DOM, screenshot {} bytes", html.display(), bytes.len());
         std::fs::remove_file(&png).ok();
     }
+    // With the default minimum (5 participants) the same two participants get no SPM verdict:
+    // the refusal is stated, no SPM{t} plot or cluster p-value is drawn.
+    std::fs::write(&study, &default_text).unwrap();
+    ok(&run(&["study", "collect", study.to_str().unwrap()], &[]));
+    let a = analysis(&dir.join("out"));
+    assert!(a["spm"].as_array().unwrap().iter().all(|s| s["refused"].is_string() && s["spm"].is_null()), "{}", a["spm"]);
+    let html = std::fs::read_to_string(&index).unwrap();
+    assert!(
+        html.contains("id=\"spm-refused\"")
+            && !html.contains("p = ")
+            && !html.contains("supra-threshold")
+            && !html.contains("class=\"threshold\"")
+    );
+    let (success, dom) = headless(browser, &["--dump-dom", &format!("file://{}", index.display())], &dir);
+    assert!(success && dom.matches("<svg").count() == 2, "only the Shapley charts remain");
     std::fs::remove_dir_all(&dir).ok();
 }
 

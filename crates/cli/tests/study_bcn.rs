@@ -69,10 +69,13 @@ fn bcn_cp1_study_from_clean_folder_to_report() {
     assert!((mean[0] - 17.73385090).abs() < 1e-9 && (mean[100] - 30.44561095).abs() < 1e-9, "{} {}", mean[0], mean[100]);
     let hip_r = curve("hip_flexion", "right");
     assert!((hip_r["mean"][0].as_f64().unwrap() - 21.84792484).abs() < 1e-9);
-    // agreement for all 8 models × 3 DOFs × 2 sides, SPM per DOF (2 pairs: the legs), Shapley
+    // agreement for all 8 models × 3 DOFs × 2 sides, Shapley; SPM per DOF refused (one child:
+    // 2 pairs, its legs, below the 5 participants a verdict needs)
     assert_eq!(p["metrics"].as_array().unwrap().len(), 48);
     assert_eq!(a["spm"].as_array().unwrap().len(), 21);
-    assert!(a["spm"].as_array().unwrap().iter().all(|x| x["n_pairs"] == 2 && x["spm"]["df"] == 1.0));
+    assert!(a["spm"].as_array().unwrap().iter().all(|x| x["n_pairs"] == 2 && x["spm"].is_null() && x["refused"].is_string()));
+    let index = std::fs::read_to_string(dir.join("out/report/index.html")).unwrap();
+    assert!(index.contains("id=\"spm-refused\"") && !index.contains("p = "), "the one-child report states no SPM significance");
     assert!(p["shapley"]["rmsd_sagittal"]["W"].is_number());
     // MID flags: |median(model) − median(GEN)| ≥ 1.6° (RMSD) or ≥ 0.05 (r); the stand-in's offsets
     // grow with the model index, so CG and WCG pass the RMSD MID and W does not
@@ -90,5 +93,74 @@ fn bcn_cp1_study_from_clean_folder_to_report() {
         p["outcomes"]["rmsd_sagittal"]["GEN"].as_f64().unwrap(),
         p["outcomes"]["r_sagittal"]["GEN"].as_f64().unwrap()
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// BCN_CP1 given only its four trials' .trc and IK files (no typed events, no speed): events
+/// from the markers, every stride, the measured speed simulated, mean ± SD in the report, and no
+/// SPM verdict for one child.
+#[test]
+fn bcn_cp1_study_from_markers_only() {
+    let name = "bcn_cp1_study_from_markers_only";
+    let Some(data) = shared() else {
+        println!("SKIP {name}: ../shared/data/cp/BCN_CP1 not found");
+        return;
+    };
+    let g = data.join("gait_trials");
+    if !g.join("markers/CP4_T0_10_gapFilled.trc").is_file() {
+        println!("SKIP {name}: ../shared/data/cp/BCN_CP1/gait_trials not found");
+        return;
+    }
+    let Some(()) = python_or_skip(name) else { return };
+    let dir = scratch("bcn-markers");
+    let trials = ["06", "07", "09", "10"];
+    let ik = |side: &str, t: &str| g.join(format!("{side}_2D/CP4_T0_{t}_IK.mot")).display().to_string();
+    let mut toml = format!(
+        "[participant]\nid = \"BCN_CP1\"\nmodel = \"{}\"\nexam = \"{}\"\ngait = [{}]\n",
+        data.join("../../../models/cp/BCN_CP1_PredSim.osim").display(),
+        data.join("CE_BCN_CP1.xlsx").display(),
+        trials.iter().flat_map(|t| [format!("\"{}\"", ik("left", t)), format!("\"{}\"", ik("right", t))]).collect::<Vec<_>>().join(", ")
+    );
+    for t in trials {
+        for side in ["left", "right"] {
+            let trc = g.join(format!("markers/CP4_T0_{t}_gapFilled.trc"));
+            toml += &format!("\n[gait_events.\"{}\"]\nmarkers = \"{}\"\nsides = [\"{side}\"]\n", ik(side, t), trc.display());
+        }
+    }
+    std::fs::write(dir.join("BCN_CP1.toml"), toml).unwrap();
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "[study]\nname = \"BCN_CP1 from markers\"\nparticipants = [\"BCN_CP1.toml\"]\nout = \"out\"\n\
+             guesses = [\"quasi-random\", \"measured\"]\nmesh = 50\nmodels = [\"GEN\", \"W\"]\nsolver = [\"python3\", \"{}\"]\n",
+            stand_in().display()
+        ),
+    )
+    .unwrap();
+    ok(&run(&["study", "run", study.to_str().unwrap()], &[]));
+    let a: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/analysis/analysis.json")).unwrap()).unwrap();
+    let p = &a["participants"][0];
+    let measured = p["measured_speed"]["speed"].as_f64().unwrap();
+    assert_eq!(p["speed"].as_f64(), Some(measured), "the measured speed is simulated");
+    assert!((measured - 1.127).abs() < 5e-4 && p["measured_speed"]["strides"] == 12, "{}", p["measured_speed"]);
+    // the solves were given that speed
+    let solve: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/solves/BCN_CP1__GEN__g0/solve.json")).unwrap()).unwrap();
+    assert_eq!(solve["settings"]["speed"].as_f64(), Some(measured), "{solve}");
+    for t in p["trials"].as_array().unwrap() {
+        let side = if t["file"].as_str().unwrap().contains("left_2D") { "left" } else { "right" };
+        assert_eq!(t[side]["source"], "markers", "{t}");
+    }
+    for m in p["measured"].as_array().unwrap() {
+        assert_eq!(m["n_strides"], 6, "{}", m["dof"]);
+        assert_eq!(m["sd"].as_array().unwrap().len(), 101);
+    }
+    assert!(p["strides_rejected"].as_array().unwrap().iter().any(|r| r.as_str().unwrap().contains("failed IK")));
+    assert!(a["spm"].as_array().unwrap().iter().all(|x| x["refused"].is_string()));
+    let page = std::fs::read_to_string(dir.join("out/report/BCN_CP1.html")).unwrap();
+    assert!(page.contains("measured from the PSIS markers: 1.127 m/s over 12 strides") && page.contains("measured ± SD (n=6)"));
+    let index = std::fs::read_to_string(dir.join("out/report/index.html")).unwrap();
+    assert!(index.contains("id=\"spm-refused\"") && !index.contains("p = "));
+    println!("BCN_CP1 from markers: speed {measured:.3} m/s over 12 strides, 6 strides per side, SPM refused");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -16,6 +16,7 @@
 //!
 //! [analysis]
 //! alpha = 0.05                                # SPM1D significance level (two-tailed)
+//! spm_min_participants = 5                     # fewer participants with a DOF: SPM refused
 //! ```
 //!
 //! Relative paths are relative to the study file; the types hold them as written. The checks
@@ -83,7 +84,14 @@ pub struct Analysis {
     /// SPM1D significance level (two-tailed), in (0, 1); default [`DEFAULT_ALPHA`].
     #[serde(default, deserialize_with = "crate::participant::some_number", skip_serializing_if = "Option::is_none")]
     pub alpha: Option<f64>,
+    /// Fewest participants for the SPM1D test of a DOF, at least 2; default
+    /// [`DEFAULT_SPM_MIN_PARTICIPANTS`] (the study crate's `analysis` module says why).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spm_min_participants: Option<i64>,
 }
+
+/// Default of `[analysis] spm_min_participants`.
+pub const DEFAULT_SPM_MIN_PARTICIPANTS: usize = 5;
 
 impl StudyFile {
     /// Read, parse and validate a study file.
@@ -103,6 +111,11 @@ impl StudyFile {
     /// The significance level.
     pub fn alpha(&self) -> f64 {
         self.analysis.as_ref().and_then(|a| a.alpha).unwrap_or(DEFAULT_ALPHA)
+    }
+
+    /// The fewest participants SPM1D is computed with.
+    pub fn spm_min_participants(&self) -> usize {
+        self.analysis.as_ref().and_then(|a| a.spm_min_participants).map_or(DEFAULT_SPM_MIN_PARTICIPANTS, |n| n as usize)
     }
 
     /// The models to solve, in [`MODELS`] order.
@@ -144,6 +157,13 @@ impl StudyFile {
         }
         if let Some(a) = self.analysis.as_ref().and_then(|a| a.alpha).filter(|a| !(*a > 0.0 && *a < 1.0)) {
             return Err(FormatError::new(file, "analysis.alpha", format!("expected a number in (0, 1), found {a}")));
+        }
+        if let Some(n) = self.analysis.as_ref().and_then(|a| a.spm_min_participants).filter(|n| *n < 2) {
+            return Err(FormatError::new(
+                file,
+                "analysis.spm_min_participants",
+                format!("expected a whole number of at least 2 (a paired t-test needs two pairs), found {n}"),
+            ));
         }
         Ok(())
     }
@@ -211,7 +231,9 @@ mod tests {
             (format!("{BASE}max_iter = -1\n"), "study.max_iter", "must be ≥ 0"),
             (format!("{BASE}solver = []\n"), "study.solver", "empty command"),
             (format!("{BASE}[analysis]\nalpha = 1.5\n"), "analysis.alpha", "in (0, 1)"),
-            (format!("{BASE}[analysis]\nbeta = 1\n"), "analysis.beta", "unknown key (known: alpha)"),
+            (format!("{BASE}[analysis]\nbeta = 1\n"), "analysis.beta", "unknown key (known: alpha, spm_min_participants)"),
+            (format!("{BASE}[analysis]\nspm_min_participants = 1\n"), "analysis.spm_min_participants", "at least 2"),
+            (format!("{BASE}[analysis]\nspm_min_participants = 2.5\n"), "analysis.spm_min_participants", "expected"),
             (format!("{BASE}[extra]\n"), "extra", "unknown table or key (expected [study]"),
             ("[analysis]\nalpha = 0.1\n".to_string(), "study", "missing [study] table"),
         ] {

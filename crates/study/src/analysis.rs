@@ -2,13 +2,23 @@
 //! store: the lowest-cost converged solution per model, agreement with the measured mean per DOF and
 //! side, sagittal / non-sagittal means, median and IQR across participants with MID flags, SPM1D
 //! paired t-tests GEN vs each model per DOF (legs pooled), and Shapley values of W, C, G.
+//!
+//! SPM1D is computed only across enough participants ([`Study::spm_min_participants`], default
+//! [`predgait_formats::study::DEFAULT_SPM_MIN_PARTICIPANTS`] = 5) and refused, saying so, below that. The seed pools both
+//! legs of each child (pairs = participants × legs), but the two legs of one child are not
+//! independent samples of the children the test speaks about: the sample is the participants.
+//! One child gives 2 pairs, df = 1 and an RFT threshold of ±1286 on 101 nodes — a "significant"
+//! cluster from two curves. Five keeps the conservative count (one observation per child) at
+//! 4 degrees of freedom, where the two-tailed 0D critical t (2.78) is within 1.5× of its
+//! large-sample value (1.96) and no single child weighs more than a fifth; the seed had 8.
 
 use crate::agreement::{beyond_mid, mean, pearson_r, rmsd, MedianIqr, MID_R, MID_RMSD_DEG};
 use crate::dofs::{Dof, Plane, Side, DOFS};
-use crate::gait_cycle::MeasuredGait;
+use crate::gait_cycle::{MeasuredGait, TrialEvents};
 use crate::predicted::{predicted_curves, Curves};
 use crate::store::{plan, Store};
 use crate::study_config::Study;
+use crate::walking_speed::WalkingSpeed;
 use crate::{shapley, ttest_paired, EightModels, ShapleyResult, SpmInference};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -51,6 +61,13 @@ pub const OUTCOMES: [&str; 4] = ["rmsd_sagittal", "rmsd_non_sagittal", "r_sagitt
 #[derive(Debug, Clone)]
 pub struct ParticipantAnalysis {
     pub id: String,
+    /// The speed simulated, m/s, and the speed measured from the markers.
+    pub speed: f64,
+    pub measured_speed: Option<WalkingSpeed>,
+    /// The gait trials with their events and where these come from.
+    pub trials: Vec<TrialEvents>,
+    /// Notes of the event detection and stride checks.
+    pub notes: Vec<String>,
     pub measured: MeasuredGait,
     pub models: Vec<ModelResult>,
     pub metrics: Vec<Metric>,
@@ -60,13 +77,25 @@ pub struct ParticipantAnalysis {
     pub shapley: BTreeMap<&'static str, ShapleyResult>,
 }
 
+/// What SPM1D gave for one DOF and model.
+#[derive(Debug, Clone)]
+pub enum SpmOutcome {
+    Computed(SpmInference),
+    /// Too few participants for the test to mean something (the reason, with the minimum).
+    Refused(String),
+    /// The test could not be computed (no solutions, zero variance, …).
+    Failed(String),
+}
+
 /// SPM1D of one DOF: GEN vs one model.
 #[derive(Debug, Clone)]
 pub struct SpmResult {
     pub model: String,
     pub dof: &'static str,
     pub n_pairs: usize,
-    pub result: Result<SpmInference, String>,
+    /// Participants contributing pairs.
+    pub n_participants: usize,
+    pub result: SpmOutcome,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -86,6 +115,8 @@ pub struct StudyAnalysis {
     pub name: String,
     pub models: Vec<String>,
     pub alpha: f64,
+    /// Fewest participants SPM1D is computed with.
+    pub spm_min_participants: usize,
     pub participants: Vec<ParticipantAnalysis>,
     pub summary: Vec<OutcomeSummary>,
     pub spm: Vec<SpmResult>,
@@ -164,7 +195,18 @@ fn analyse_participant(study: &Study, store: &Store, p: &crate::participant::Par
         }
     }
     let shapley = shapley_of(&outcomes);
-    Ok(ParticipantAnalysis { id: p.id.clone(), measured, models, metrics, outcomes, shapley })
+    Ok(ParticipantAnalysis {
+        id: p.id.clone(),
+        speed: p.speed,
+        measured_speed: p.measured_speed,
+        trials: p.trials.clone(),
+        notes: p.notes.clone(),
+        measured,
+        models,
+        metrics,
+        outcomes,
+        shapley,
+    })
 }
 
 /// Shapley values for every outcome that all eight models have.
@@ -181,11 +223,13 @@ fn shapley_of(outcomes: &BTreeMap<&'static str, BTreeMap<String, f64>>) -> BTree
 /// SPM1D paired t-test per DOF, GEN vs `model`, on the absolute deviation of simulated from mean
 /// measured angles, left and right legs pooled (each participant–side one pair). A = |GEN − measured|,
 /// B = |model − measured|: positive t where the personalized model is closer to the measurement.
-fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64) -> SpmResult {
+fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64, min_participants: usize) -> SpmResult {
     let (mut a, mut b) = (Vec::new(), Vec::new());
+    let mut n_participants = 0;
     for p in parts {
         let curves = |m: &str| p.models.iter().find(|r| r.model == m).and_then(|r| r.curves.as_ref());
         let (Some(g), Some(c)) = (curves("GEN"), curves(model)) else { continue };
+        let before = a.len();
         for side in Side::BOTH {
             let key = (dof.key, side);
             if let (Some(meas), Some(gs), Some(ms)) = (p.measured.curves.get(&key), g.get(&key), c.get(&key)) {
@@ -193,16 +237,26 @@ fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64) ->
                 b.push(ms.iter().zip(&meas.mean).map(|(x, y)| (x - y).abs()).collect::<Vec<f64>>());
             }
         }
+        n_participants += usize::from(a.len() > before);
     }
     let n_pairs = a.len();
     let with_both =
         parts.iter().filter(|p| ["GEN", model].iter().all(|m| p.models.iter().any(|r| r.model == *m && r.curves.is_some()))).count();
     let result = if with_both == 0 {
-        Err(format!("no participant has solutions of both GEN and {model}"))
+        SpmOutcome::Failed(format!("no participant has solutions of both GEN and {model}"))
+    } else if n_participants < min_participants {
+        SpmOutcome::Refused(format!(
+            "not tested: {n_participants} participant{} ({n_pairs} pairs, legs pooled); SPM1D needs at least {min_participants} \
+             participants for a verdict (the legs of one child are not independent samples)",
+            if n_participants == 1 { "" } else { "s" }
+        ))
     } else {
-        ttest_paired(&a, &b).and_then(|t| t.inference(alpha, true)).map_err(|e| e.to_string())
+        match ttest_paired(&a, &b).and_then(|t| t.inference(alpha, true)) {
+            Ok(inf) => SpmOutcome::Computed(inf),
+            Err(e) => SpmOutcome::Failed(e.to_string()),
+        }
     };
-    SpmResult { model: model.into(), dof: dof.key, n_pairs, result }
+    SpmResult { model: model.into(), dof: dof.key, n_pairs, n_participants, result }
 }
 
 /// Analyse a study from its store (solves need not all be finished: what is missing is reported).
@@ -237,13 +291,14 @@ pub fn analyse(study: &Study) -> Result<StudyAnalysis, String> {
             continue;
         }
         for m in study.models.iter().filter(|m| *m != "GEN") {
-            spm.push(spm_for(&participants, m, dof, study.alpha));
+            spm.push(spm_for(&participants, m, dof, study.alpha, study.spm_min_participants));
         }
     }
     Ok(StudyAnalysis {
         name: study.name.clone(),
         models: study.models.clone(),
         alpha: study.alpha,
+        spm_min_participants: study.spm_min_participants,
         participants,
         summary,
         shapley: shapley_of(&medians),
@@ -278,8 +333,26 @@ impl StudyAnalysis {
                     .collect();
                 let metrics: Vec<Value> =
                     p.metrics.iter().map(|m| json!({"model": m.model, "dof": m.dof, "side": m.side.name(), "rmsd": m.rmsd, "r": m.r})).collect();
+                let side = |t: &TrialEvents, s: Side| {
+                    json!({"source": t.source(s).map(|x| x.name()), "heel_strikes": t.heel_strikes(s),
+                           "toe_offs": t.toe_offs[crate::marker_events::side_index(s)]})
+                };
+                let trials: Vec<Value> = p
+                    .trials
+                    .iter()
+                    .map(|t| json!({"file": t.file, "markers": t.markers, "left": side(t, Side::Left), "right": side(t, Side::Right)}))
+                    .collect();
+                let used: Vec<Value> = p
+                    .measured
+                    .used
+                    .iter()
+                    .map(|s| json!({"file": p.trials[s.trial].file, "side": s.side.name(), "start": s.start, "end": s.end}))
+                    .collect();
                 json!({
-                    "id": p.id, "measured": measured, "models": models, "metrics": metrics,
+                    "id": p.id, "speed": p.speed,
+                    "measured_speed": p.measured_speed.map(|v| json!({"speed": v.speed, "strides": v.strides, "seconds": v.seconds})),
+                    "trials": trials, "strides_used": used, "strides_rejected": p.measured.rejected, "notes": p.notes,
+                    "measured": measured, "models": models, "metrics": metrics,
                     "outcomes": p.outcomes,
                     "shapley": p.shapley.iter().map(|(o, s)| (o.to_string(), s.to_json())).collect::<serde_json::Map<_, _>>(),
                 })
@@ -296,9 +369,16 @@ impl StudyAnalysis {
         let spm: Vec<Value> = self
             .spm
             .iter()
-            .map(|s| match &s.result {
-                Ok(inf) => json!({"model": s.model, "dof": s.dof, "n_pairs": s.n_pairs, "spm": inf.to_json()}),
-                Err(e) => json!({"model": s.model, "dof": s.dof, "n_pairs": s.n_pairs, "error": e}),
+            .map(|s| {
+                let head = json!({"model": s.model, "dof": s.dof, "n_pairs": s.n_pairs, "n_participants": s.n_participants});
+                let (key, value) = match &s.result {
+                    SpmOutcome::Computed(inf) => ("spm", inf.to_json()),
+                    SpmOutcome::Refused(why) => ("refused", json!(why)),
+                    SpmOutcome::Failed(e) => ("error", json!(e)),
+                };
+                let mut o = head;
+                o[key] = value;
+                o
             })
             .collect();
         json!({
@@ -310,6 +390,7 @@ impl StudyAnalysis {
             "summary": summary,
             "spm": spm,
             "spm_design": "paired t-test (two-tailed), A = |GEN - measured mean|, B = |model - measured mean|, one pair per participant and side",
+            "spm_min_participants": self.spm_min_participants,
             "shapley": self.shapley.iter().map(|(o, s)| (o.to_string(), s.to_json())).collect::<serde_json::Map<_, _>>(),
         })
     }

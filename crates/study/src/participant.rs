@@ -42,6 +42,15 @@ pub struct Participant {
     pub notes: Vec<String>,
 }
 
+impl Participant {
+    /// The trial of the `measured` guess: the first with a stride used (a trial whose IK failed
+    /// throughout, or that holds no complete stride, is not a gait to start from).
+    pub fn measured_guess(&self) -> &Path {
+        let i = self.measured.used.first().map_or(0, |s| s.trial);
+        &self.trials[i].file
+    }
+}
+
 /// Read a participant file, its gait trials and their events, checking them as the module doc says.
 pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
     let f = ParticipantFile::read(path)?;

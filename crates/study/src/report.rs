@@ -3,7 +3,7 @@
 //! Plots follow clinical convention: x = 0–100 % of the gait cycle from heel strike, y = joint angle
 //! in degrees with flexion, adduction, internal rotation and dorsiflexion positive.
 
-use crate::analysis::{ParticipantAnalysis, StudyAnalysis, OUTCOMES};
+use crate::analysis::{ParticipantAnalysis, SpmOutcome, StudyAnalysis, OUTCOMES};
 use crate::dofs::{dof, Side, DOFS};
 use crate::gait_cycle::CYCLE_NODES;
 use crate::svg::{bar_chart, esc, LinePlot};
@@ -140,7 +140,7 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
             s.beyond_mid.map(|b| b.to_string()).unwrap_or_default()
         );
     }
-    let mut spm = String::from("model,dof,n_pairs,df,fwhm,zstar,h0_rejected,error");
+    let mut spm = String::from("model,dof,n_pairs,n_participants,df,fwhm,zstar,h0_rejected,error");
     for i in 0..CYCLE_NODES {
         let _ = write!(spm, ",t{i}");
     }
@@ -148,8 +148,12 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
     let mut cl = String::from("model,dof,cluster,start_percent,end_percent,p\n");
     for s in &a.spm {
         match &s.result {
-            Ok(inf) => {
-                let _ = write!(spm, "{},{},{},{},{},{},{},", s.model, s.dof, s.n_pairs, inf.df, inf.fwhm, inf.zstar, inf.h0_rejected);
+            SpmOutcome::Computed(inf) => {
+                let _ = write!(
+                    spm,
+                    "{},{},{},{},{},{},{},{},",
+                    s.model, s.dof, s.n_pairs, s.n_participants, inf.df, inf.fwhm, inf.zstar, inf.h0_rejected
+                );
                 for t in &inf.t {
                     let _ = write!(spm, ",{t}");
                 }
@@ -158,8 +162,8 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
                     let _ = writeln!(cl, "{},{},{i},{},{},{}", s.model, s.dof, c.endpoints[0], c.endpoints[1], c.p);
                 }
             }
-            Err(e) => {
-                let _ = writeln!(spm, "{},{},{},,,,,\"{}\"", s.model, s.dof, s.n_pairs, e.replace('"', "'"));
+            SpmOutcome::Refused(e) | SpmOutcome::Failed(e) => {
+                let _ = writeln!(spm, "{},{},{},{},,,,,\"{}\"", s.model, s.dof, s.n_pairs, s.n_participants, e.replace('"', "'"));
             }
         }
     }
@@ -293,10 +297,48 @@ fn selection_table(p: &ParticipantAnalysis) -> String {
     s + "</table>"
 }
 
+/// Where the measured gait comes from: events and their sources per trial, strides used and
+/// rejected, the speed simulated and the one measured.
+fn measured_section(p: &ParticipantAnalysis) -> String {
+    let mut s = String::from("<h2>Measured gait</h2>");
+    let measured = match p.measured_speed {
+        Some(v) => format!("measured from the PSIS markers: {:.3} m/s over {} strides ({:.2} s)", v.speed, v.strides, v.seconds),
+        None => "not measured (no marker trial)".into(),
+    };
+    let _ = write!(s, "<p>Speed simulated: {:.3} m/s; {}.</p>", p.speed, esc(&measured));
+    s += "<table><tr><th class=\"l\">trial</th><th class=\"l\">side</th><th class=\"l\">events from</th><th class=\"l\">heel strikes (s)</th><th class=\"l\">toe offs (s)</th><th>strides used</th></tr>";
+    let times = |v: &[f64]| v.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>().join(", ");
+    for (i, t) in p.trials.iter().enumerate() {
+        for side in Side::BOTH {
+            let Some(src) = t.source(side) else { continue };
+            let used = p.measured.used.iter().filter(|x| x.trial == i && x.side == side).count();
+            let _ = write!(
+                s,
+                "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{used}</td></tr>",
+                esc(&t.file.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()),
+                side.name(),
+                esc(&t.markers.as_ref().map_or(src.name().to_string(), |m| format!("{} ({})", src.name(), m.file_name().map(|f| f.to_string_lossy()).unwrap_or_default()))),
+                times(t.heel_strikes(side)),
+                times(&t.toe_offs[crate::marker_events::side_index(side)]),
+            );
+        }
+    }
+    s += "</table>";
+    if !p.measured.rejected.is_empty() || !p.notes.is_empty() {
+        s += "<p>Strides not used, and notes:</p><ul>";
+        for r in p.measured.rejected.iter().chain(&p.notes) {
+            let _ = write!(s, "<li class=\"note\">{}</li>", esc(r));
+        }
+        s += "</ul>";
+    }
+    s
+}
+
 fn participant_page(a: &StudyAnalysis, p: &ParticipantAnalysis) -> String {
     let mut b = format!("<p><a href=\"index.html\">study {}</a></p>", esc(&a.name));
     b += "<h2>Solutions kept</h2>";
     b += &selection_table(p);
+    b += &measured_section(p);
     b += "<h2>Kinematics: predicted (lines) on measured mean ± SD (grey)</h2>";
     b += &kinematics_plots(p);
     b += "<h2>Agreement with the measured mean</h2>";
@@ -336,16 +378,41 @@ fn summary_table(a: &StudyAnalysis) -> String {
 }
 
 fn spm_section(a: &StudyAnalysis) -> String {
+    // One statement for every test refused, instead of a plot that would suggest a verdict.
+    let refused: Vec<String> = a
+        .spm
+        .iter()
+        .filter(|r| matches!(r.result, SpmOutcome::Refused(_)))
+        .map(|r| {
+            format!("{} GEN vs {} ({} participants, {} pairs)", dof(r.dof).map_or(r.dof, |d| d.label), r.model, r.n_participants, r.n_pairs)
+        })
+        .collect();
+    if !refused.is_empty() && refused.len() == a.spm.len() {
+        return format!(
+            "<h2>SPM1D: GEN vs each model</h2><p class=\"note\" id=\"spm-refused\">No SPM1D test: the study has too few participants for a verdict \
+             (at least {} are needed; the legs of one child are not independent samples, and with one child the pairs are its two legs: \
+             df = 1). The curves and RMSD / r per participant stand without one.</p>",
+            a.spm_min_participants
+        );
+    }
     let mut s = format!(
         "<h2>SPM1D: GEN vs each model</h2><p>Paired t-test, two-tailed, α = {}, on |simulated − measured mean| per DOF with left and right legs pooled \
          (A = GEN, B = model: t &gt; 0 where the model is closer to the measurement). Dashed: critical threshold ±t*; shaded: supra-threshold clusters.</p><div class=\"grid\">",
         a.alpha
     );
+    if !refused.is_empty() {
+        let _ = write!(
+            s,
+            "<p class=\"note\" id=\"spm-refused\">Not tested (fewer than {} participants): {}.</p>",
+            a.spm_min_participants,
+            esc(&refused.join("; "))
+        );
+    }
     let x = gait_x();
     for r in &a.spm {
         let title = format!("{} — GEN vs {}", dof(r.dof).map_or(r.dof, |d| d.label), r.model);
         match &r.result {
-            Ok(inf) => {
+            SpmOutcome::Computed(inf) => {
                 let mut plot = LinePlot::new(&title, "gait cycle (%)", "SPM{t}", (0.0, 100.0));
                 let scale = 100.0 / (CYCLE_NODES - 1) as f64;
                 for c in &inf.clusters {
@@ -370,7 +437,8 @@ fn spm_section(a: &StudyAnalysis) -> String {
                 }
                 s += "</div>";
             }
-            Err(e) => {
+            SpmOutcome::Refused(_) => {}
+            SpmOutcome::Failed(e) => {
                 let _ =
                     write!(s, "<div><h3>{}</h3><p class=\"note\">not computed ({} pairs): {}</p></div>", esc(&title), r.n_pairs, esc(e));
             }

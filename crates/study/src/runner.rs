@@ -58,7 +58,7 @@ fn last_line(path: &std::path::Path) -> String {
 /// contents of every input file ([`crate::inputs`]).
 fn settings(study: &Study, s: &SolveSpec) -> Result<RecordedSettings, String> {
     let p = study.participants.iter().find(|p| p.id == s.participant).ok_or_else(|| format!("unknown participant {}", s.participant))?;
-    let measured = crate::study_config::absolute(&p.trials[0].file);
+    let measured = crate::study_config::absolute(p.measured_guess());
     Ok(RecordedSettings {
         guess: study.guesses[s.guess].label(),
         mesh: study.mesh,

@@ -141,7 +141,7 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
     let model = pdir.join(format!("{}.osim", s.model));
     let guess = match &study.guesses[s.guess] {
         GuessSpec::QuasiRandom => "quasi-random".to_string(),
-        GuessSpec::Measured => crate::study_config::absolute(&p.trials[0].file).display().to_string(),
+        GuessSpec::Measured => crate::study_config::absolute(p.measured_guess()).display().to_string(),
         GuessSpec::File(f) => f.display().to_string(),
     };
     let mut a = vec!["simulate".to_string(), "--model".into(), model.display().to_string()];

@@ -2,7 +2,7 @@
 //! that need only the file; format and example there and in README.md) plus the participants read
 //! (ids distinct), the files named checked (guess files, `config`), relative paths resolved
 //! against the study file and made absolute (Slurm tasks run in another working directory).
-//! `measured` is the participant's first gait trial (a data-informed guess, as the seed's). Every
+//! `measured` is the participant's first gait trial with a stride used (a data-informed guess, as the seed's). Every
 //! participant's gait trials and heel-strike events are checked here too
 //! ([`crate::participant::read_participant`]), so a study with bad measured data is refused before
 //! its first solve rather than when the analysis cuts the gait cycles.
@@ -18,7 +18,7 @@ pub use predgait_formats::study::MODELS;
 #[derive(Debug, Clone, PartialEq)]
 pub enum GuessSpec {
     QuasiRandom,
-    /// The participant's first measured gait trial.
+    /// The participant's first gait trial with a stride used ([`crate::participant::Participant::measured_guess`]).
     Measured,
     File(PathBuf),
 }
@@ -48,6 +48,8 @@ pub struct Study {
     pub solver: Option<Vec<String>>,
     pub pass_personalization: bool,
     pub alpha: f64,
+    /// Fewest participants SPM1D is computed with (`[analysis] spm_min_participants`).
+    pub spm_min_participants: usize,
 }
 
 /// Read a study file and its participants.
@@ -59,6 +61,7 @@ pub fn read_study(path: &Path) -> Result<Study, FormatError> {
     let at = |p: &str| relative_to(dir, Path::new(p));
     let models = f.models();
     let alpha = f.alpha();
+    let spm_min_participants = f.spm_min_participants();
     let s = f.study;
     let name = s.name.unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
     let mut participants: Vec<Participant> = Vec::new();
@@ -125,6 +128,7 @@ pub fn read_study(path: &Path) -> Result<Study, FormatError> {
         solver,
         pass_personalization: s.pass_personalization.unwrap_or(true),
         alpha,
+        spm_min_participants,
     })
 }
 

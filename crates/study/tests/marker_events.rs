@@ -103,8 +103,10 @@ fn lab_sheet(path: &std::path::Path, trial: &str) -> [Vec<f64>; 2] {
     let col = |h: &str| rows[0].iter().position(|c| c.get_string() == Some(h)).unwrap_or_else(|| panic!("no column {h}"));
     let (tc, c1, c2) = (col("Trial"), col("IC1"), col("IC2"));
     let ics = |suffix: &str| -> Vec<f64> {
-        let row =
-            rows.iter().find(|r| r[tc].get_string() == Some(format!("{trial}_{suffix}").as_str())).unwrap_or_else(|| panic!("no row {trial}_{suffix}"));
+        let row = rows
+            .iter()
+            .find(|r| r[tc].get_string() == Some(format!("{trial}_{suffix}").as_str()))
+            .unwrap_or_else(|| panic!("no row {trial}_{suffix}"));
         [c1, c2].iter().map(|&c| row[c].as_f64().expect("IC in seconds")).collect()
     };
     [ics("L"), ics("R")]

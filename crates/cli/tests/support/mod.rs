@@ -61,9 +61,10 @@ pub fn write_trial(path: &Path, seed: f64) {
 /// Participants P1…Pn (each with its own synthetic trial) and a study using the stand-in solver.
 pub fn write_study(dir: &Path, n: usize, models: Option<&[&str]>) -> PathBuf {
     let mut list = Vec::new();
-    // The participants' model: the stand-in solver never reads it, but the study takes its
-    // contents into each result's inputs.
-    std::fs::write(dir.join("generic.osim"), "<OpenSimDocument/>\n").unwrap();
+    // The participants' model: the stand-in solver never reads it; the study takes its contents
+    // into each result's inputs and its coordinate ranges (none here) to check the IK.
+    std::fs::write(dir.join("generic.osim"), "<OpenSimDocument Version=\"40000\"><Model name=\"generic\"></Model></OpenSimDocument>\n")
+        .unwrap();
     for k in 1..=n {
         let id = format!("P{k}");
         write_trial(&dir.join(format!("{id}_IK.mot")), k as f64);

@@ -46,9 +46,11 @@ pub(crate) fn from_toml<T: serde::de::DeserializeOwned>(text: &str, file: &str, 
         if path.len() == 1 {
             context.unknown_top_level().to_string()
         } else {
-            // serde: "unknown field `k`, expected one of `a`, `b`" or "…, expected `a`"
+            // serde: "unknown field `k`, expected one of `a`, `b`, `c`", "…, expected `a` or `b`"
+            // or "…, expected `a`"
             let known = message.split_once(", expected ").map(|(_, r)| r.strip_prefix("one of ").unwrap_or(r));
-            let known: Vec<&str> = known.map(|k| k.split(", ").map(|k| k.trim_matches('`')).collect()).unwrap_or_default();
+            let known: Vec<&str> =
+                known.map(|k| k.split(", ").flat_map(|k| k.split(" or ")).map(|k| k.trim_matches('`')).collect()).unwrap_or_default();
             if known.is_empty() {
                 "unknown key".to_string()
             } else {

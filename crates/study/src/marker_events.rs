@@ -247,6 +247,63 @@ mod tests {
         assert_eq!(extrema(&neg, 2, -1.0), vec![2, 12]);
     }
 
+    /// A trial at 100 Hz: standing for 1 s, then walking along +Z at 1 m/s with Zeni heel strikes
+    /// every second (left at 1.5, 2.5, …, right at 1.25, 2.25, …); Y vertical. The heel sways
+    /// while standing (maxima of its position relative to the pelvis that are no heel strikes).
+    fn standing_then_walking() -> Trc {
+        let n = 501;
+        let time: Vec<f64> = (0..n).map(|k| k as f64 / 100.0).collect();
+        let pelvis = |t: f64| if t < 1.0 { 0.0 } else { t - 1.0 };
+        let swing = |t: f64, hs: f64| if t < 1.0 { 0.0 } else { 0.3 * (std::f64::consts::TAU * (t - hs)).cos() };
+        let mut positions = vec![Vec::new(); 6];
+        for &t in &time {
+            let z = pelvis(t);
+            // sway while standing: the heel's relative position has maxima, but the pelvis stands
+            let sway = if t < 1.0 { 0.01 * (std::f64::consts::TAU * 3.0 * t).sin() } else { 0.0 };
+            positions[0].push([-0.05, 0.9, z]);
+            positions[1].push([0.05, 0.9, z]);
+            for (m, hs, x) in [(2, 1.5, -0.08), (4, 2.25, 0.08)] {
+                let height = 0.05 + 0.02 * (1.0 - (std::f64::consts::TAU * (t - hs - 0.04)).cos());
+                positions[m].push([x, height, z + swing(t, hs) + sway]);
+                positions[m + 1].push([x, 0.03, z - swing(t, hs + 0.6) + 0.1]);
+            }
+        }
+        let markers = ["LPSI", "RPSI", "LHEE", "LTOE", "RHEE", "RTOE"].map(String::from).to_vec();
+        Trc { data_rate: 100.0, markers, time, positions }
+    }
+
+    #[test]
+    fn standing_gives_no_events() {
+        let ev = detect(&standing_then_walking(), &MarkerNames::default(), "t.trc").unwrap();
+        assert_eq!((ev.frame.vertical, ev.frame.forward), (1, [0.0, 0.0, 1.0]));
+        let close = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9);
+        assert!(close(&ev.sides[0].zeni_heel_strikes, &[1.5, 2.5, 3.5, 4.5]), "{:?}", ev.sides[0].zeni_heel_strikes);
+        assert!(close(&ev.sides[0].heel_strikes, &[1.54, 2.54, 3.54, 4.54]), "{:?}", ev.sides[0].heel_strikes);
+        assert!(close(&ev.sides[1].zeni_heel_strikes, &[1.25, 2.25, 3.25, 4.25]), "{:?}", ev.sides[1].zeni_heel_strikes);
+    }
+
+    #[test]
+    fn bad_trials_are_errors_naming_the_file() {
+        let mut trc = standing_then_walking();
+        trc.markers[2] = "L_HEEL".into();
+        let e = detect(&trc, &MarkerNames::default(), "t.trc").unwrap_err();
+        assert!(e.starts_with("t.trc: no marker 'LHEE' (markers: LPSI, RPSI, L_HEEL"), "{e}");
+        let mut trc = standing_then_walking();
+        for m in [0, 1] {
+            for p in trc.positions[m].iter_mut() {
+                p[2] = 0.0;
+            }
+        }
+        let e = detect(&trc, &MarkerNames::default(), "t.trc").unwrap_err();
+        assert!(e.contains("t.trc: the pelvis moves 0.00 m") && e.contains("not a walking trial"), "{e}");
+        let mut trc = standing_then_walking();
+        for p in trc.positions[0].iter_mut() {
+            *p = [f64::NAN; 3];
+        }
+        let e = detect(&trc, &MarkerNames::default(), "t.trc").unwrap_err();
+        assert!(e.contains("never seen in the same frame"), "{e}");
+    }
+
     #[test]
     fn first_minimum_after_an_instant() {
         let h = [5.0, 4.0, 3.0, 2.0, 2.5, 1.0, 3.0];

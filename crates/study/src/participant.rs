@@ -123,17 +123,20 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
     let measured = measured_gait(&trials, ranges.as_ref(), &file).map_err(|m| err("gait_events", &m))?;
     for s in Side::BOTH {
         if !measured.used.iter().any(|x| x.side == s) {
-            let counts: Vec<String> =
-                gait.iter().zip(&trials).map(|(g, t)| format!("{}: {}", g.display(), t.heel_strikes(s).len())).collect();
-            let why = if measured.rejected.is_empty() { String::new() } else { format!("; rejected: {}", measured.rejected.join("; ")) };
-            return Err(err(
-                "gait_events",
-                &format!(
-                    "no {side} gait cycle can be cut: a cycle needs two {side} heel strikes in one trial ({side} heel strikes per trial: {}){why}",
-                    counts.join(", "),
-                    side = s.name()
-                ),
-            ));
+            let side = s.name();
+            let rejected: Vec<&str> =
+                measured.rejected.iter().filter(|r| r.contains(&format!(": {side} stride "))).map(String::as_str).collect();
+            let message = if rejected.is_empty() {
+                let counts: Vec<String> =
+                    gait.iter().zip(&trials).map(|(g, t)| format!("{}: {}", g.display(), t.heel_strikes(s).len())).collect();
+                format!(
+                    "no {side} gait cycle can be cut: a cycle needs two {side} heel strikes in one trial ({side} heel strikes per trial: {})",
+                    counts.join(", ")
+                )
+            } else {
+                format!("no {side} stride can be used: {}", rejected.join("; "))
+            };
+            return Err(err("gait_events", &message));
         }
     }
     let measured_speed = marker_speed(&trials, &measured, &detected, &mut notes);

@@ -204,3 +204,54 @@ fn bcn_cp1_strides_speed_and_mean_sd_from_markers_only() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn marker_trial_errors_and_strides_beyond_the_ik() {
+    let fx = root().join("fixtures/markers");
+    let dir = std::env::temp_dir().join(format!("predgait-marker-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // the IK cut to 0.3–2.5 s, as labs export IK for part of the walk the cameras saw
+    let ik = std::fs::read_to_string(fx.join("synthetic_walk_IK.mot")).unwrap();
+    let keep = |l: &&str| l.split('\t').next().and_then(|t| t.parse::<f64>().ok()).is_none_or(|t| (0.3..=2.5).contains(&t));
+    std::fs::write(dir.join("short_IK.mot"), ik.lines().filter(keep).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+    let trc = fx.join("synthetic_walk.trc");
+    let toml = |events: &str, speed: &str| {
+        format!("[participant]\nid = \"SYN\"\n{speed}gait = [\"short_IK.mot\"]\n\n[gait_events.\"short_IK.mot\"]\n{events}")
+    };
+    let read = |text: String| {
+        std::fs::write(dir.join("P.toml"), text).unwrap();
+        read_participant(&dir.join("P.toml"))
+    };
+    let p = read(toml(&format!("markers = \"{}\"\n", trc.display()), "speed = 1.2\n")).unwrap();
+    assert_eq!(p.speed, 1.2, "a given speed is simulated");
+    assert_eq!(p.measured.used.len(), 2, "left 0.84–1.84, right 0.34–1.34: {:?}", p.measured.used);
+    let beyond: Vec<&String> = p.measured.rejected.iter().filter(|r| r.contains("beyond the IK's frames (0.30–2.50 s)")).collect();
+    assert_eq!(beyond.len(), 3, "{:?}", p.measured.rejected);
+    // IK only where no right stride fits: every right stride rejected, each reason named
+    std::fs::write(
+        dir.join("short_IK.mot"),
+        ik.lines()
+            .filter(|l| l.split('\t').next().and_then(|t| t.parse::<f64>().ok()).is_none_or(|t| (0.5..=2.5).contains(&t)))
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n",
+    )
+    .unwrap();
+    let e = read(toml(&format!("markers = \"{}\"\n", trc.display()), "speed = 1.2\n")).unwrap_err().to_string();
+    assert!(
+        e.contains("gait_events: no right stride can be used: ") && e.contains("right stride 0.34–1.34 s: beyond the IK's frames"),
+        "{e}"
+    );
+    std::fs::write(dir.join("short_IK.mot"), ik.lines().filter(keep).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+    // without a speed, two strides are fewer than the seed's four
+    let e = read(toml(&format!("markers = \"{}\"\n", trc.display()), "")).unwrap_err().to_string();
+    assert!(e.contains("P.toml: participant.speed: missing, and the marker trials give the speed over 2 strides only"), "{e}");
+    // a marker file that is not there, and one without the heel markers
+    let e = read(toml("markers = \"nowhere.trc\"\n", "speed = 1.2\n")).unwrap_err().to_string();
+    assert!(e.contains("P.toml: gait_events.\"short_IK.mot\".markers: ") && e.contains("nowhere.trc"), "{e}");
+    let text = std::fs::read_to_string(&trc).unwrap().replace("\tLHEE\t", "\tL_HEEL\t");
+    std::fs::write(dir.join("renamed.trc"), text).unwrap();
+    let e = read(toml("markers = \"renamed.trc\"\n", "speed = 1.2\n")).unwrap_err().to_string();
+    assert!(e.contains("gait_events.\"short_IK.mot\".markers: ") && e.contains("no marker 'LHEE'"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

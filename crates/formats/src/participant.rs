@@ -24,6 +24,9 @@
 //! [gait_events."right_2D/T10_IK.mot"] # or heel strikes and toe offs from marker trajectories
 //! markers = "markers/T10.trc"          # (Zeni et al. 2008; walking speed from the PSIS markers)
 //! sides = ["right"]                    # the legs this IK serves (default both)
+//! heel_markers = ["LHEE", "RHEE"]      # marker names [left, right], Plug-in Gait's by default;
+//! toe_markers = ["LTOE", "RTOE"]       # likewise the toe and PSIS markers
+//! psis_markers = ["LPSI", "RPSI"]
 //!
 //! [gait_events."walk01_IK.mot"]        # or heel strikes from the vertical GRF onset
 //! grf = "walk01_grf.mot"
@@ -127,6 +130,15 @@ pub struct GaitEvents {
     /// this IK trial serves (a 2D IK per side holds one valid leg).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sides: Option<Vec<String>>,
+    /// Left and right heel marker names in `markers` (default Plug-in Gait's `["LHEE", "RHEE"]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heel_markers: Option<Vec<String>>,
+    /// Left and right toe markers (default `["LTOE", "RTOE"]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub toe_markers: Option<Vec<String>>,
+    /// Left and right posterior superior iliac spine markers (default `["LPSI", "RPSI"]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub psis_markers: Option<Vec<String>>,
 }
 
 impl GaitEvents {
@@ -261,6 +273,15 @@ impl ParticipantFile {
             for (k, v) in [("grf", &e.grf), ("markers", &e.markers)] {
                 if v.as_ref().is_some_and(|g| g.as_os_str().is_empty()) {
                     return err(format!("{sec}.{k}"), "expected a non-empty string, found \"\"".into());
+                }
+            }
+            for (k, v) in [("heel_markers", &e.heel_markers), ("toe_markers", &e.toe_markers), ("psis_markers", &e.psis_markers)] {
+                let Some(names) = v else { continue };
+                if e.markers.is_none() {
+                    return err(format!("{sec}.{k}"), "given without markers = \"FILE.trc\"".into());
+                }
+                if names.len() != 2 || names.iter().any(|n| n.trim().is_empty()) {
+                    return err(format!("{sec}.{k}"), format!("expected two marker names [left, right], found {names:?}"));
                 }
             }
             match (&e.markers, &e.sides) {
@@ -544,6 +565,7 @@ mod tests {
             "grf = \"g.mot\"\ngrf_left = \"l\"\ngrf_right = \"r\"\n",
             "grf = \"g.mot\"\nleft = [0.65]\ngrf_right = \"r\"\n",
             "markers = \"w.trc\"\n",
+            "markers = \"w.trc\"\nheel_markers = [\"L.Heel\", \"R.Heel\"]\npsis_markers = [\"LPSIS\", \"RPSIS\"]\n",
             "markers = \"w.trc\"\nsides = [\"left\"]\nright = [0.1, 1.2]\n",
             "markers = \"w.trc\"\nsides = [\"right\"]\ngrf = \"g.mot\"\ngrf_left = \"l\"\n",
             "",
@@ -571,6 +593,9 @@ mod tests {
             ("markers = \"w.trc\"\nsides = [\"left\", \"left\"]\n", "gait_events.\"walk.mot\".sides[1]", "once each"),
             ("markers = \"w.trc\"\nsides = [\"up\"]\n", "gait_events.\"walk.mot\".sides[0]", "\"left\" or \"right\""),
             ("markers = \"\"\n", "gait_events.\"walk.mot\".markers", "non-empty"),
+            ("heel_markers = [\"a\", \"b\"]\n", "gait_events.\"walk.mot\".heel_markers", "without markers"),
+            ("markers = \"w.trc\"\ntoe_markers = [\"LTOE\"]\n", "gait_events.\"walk.mot\".toe_markers", "two marker names [left, right]"),
+            ("markers = \"w.trc\"\npsis_markers = [\"a\", \" \"]\n", "gait_events.\"walk.mot\".psis_markers", "two marker names"),
         ] {
             let e = error(&with(events));
             assert_eq!(e.field, field, "{e}");

@@ -27,7 +27,7 @@ use crate::dofs::Side;
 use predgait_osim::Trc;
 
 /// Marker names of the Plug-in Gait set (the lab's; Vicon's default names).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
 pub struct MarkerNames {
     pub heel: [String; 2],
     pub toe: [String; 2],

@@ -65,7 +65,7 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
     }
     let mut notes = Vec::new();
     // Marker files detected once each (a trial's left and right IK share one).
-    let mut detected: BTreeMap<PathBuf, (predgait_osim::Trc, MarkerEvents)> = BTreeMap::new();
+    let mut detected: BTreeMap<(PathBuf, MarkerNames), (predgait_osim::Trc, MarkerEvents)> = BTreeMap::new();
     let mut trials = Vec::new();
     for g in gait {
         let sec = format!("gait_events.\"{}\"", g.display());
@@ -73,17 +73,18 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
         let path = f.resolve(g);
         let trial = read_trial(&path).map_err(|m| err(&sec, &m))?;
         let (t0, t1) = (trial.time[0], *trial.time.last().expect("read_trial keeps at least two samples"));
-        let markers = e.markers.as_deref().map(|m| f.resolve(m));
-        if let Some(m) = &markers {
-            if !detected.contains_key(m) {
+        let markers = e.markers.as_deref().map(|m| (f.resolve(m), marker_names(e)));
+        if let Some(key) = &markers {
+            if !detected.contains_key(key) {
+                let (m, names) = key;
                 let trc = predgait_osim::read_trc(m).map_err(|x| err(&format!("{sec}.markers"), &x.to_string()))?;
-                let ev = detect(&trc, &MarkerNames::default(), &m.display().to_string()).map_err(|x| err(&format!("{sec}.markers"), &x))?;
+                let ev = detect(&trc, names, &m.display().to_string()).map_err(|x| err(&format!("{sec}.markers"), &x))?;
                 notes.extend(ev.notes.iter().cloned());
-                detected.insert(m.clone(), (trc, ev));
+                detected.insert(key.clone(), (trc, ev));
             }
         }
         let mut te = TrialEvents::typed(path.clone(), Vec::new(), Vec::new());
-        te.markers = markers.clone();
+        te.markers = markers.as_ref().map(|m| m.0.clone());
         for side in Side::BOTH {
             let s = side_index(side);
             let (list, column) = match side {
@@ -139,7 +140,9 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
             return Err(err("gait_events", &message));
         }
     }
-    let measured_speed = marker_speed(&trials, &measured, &detected, &mut notes);
+    let by_trial: Vec<Option<&(predgait_osim::Trc, MarkerEvents)>> =
+        gait.iter().map(|g| f.events(g).and_then(|e| e.markers.as_deref().map(|m| &detected[&(f.resolve(m), marker_names(e))]))).collect();
+    let measured_speed = marker_speed(&trials, &measured, &by_trial, &mut notes);
     let speed = match (f.participant.speed, measured_speed) {
         (Some(v), _) => v,
         (None, Some(m)) if m.strides >= MIN_SPEED_STRIDES => m.speed,
@@ -167,14 +170,13 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
 fn marker_speed(
     trials: &[TrialEvents],
     measured: &MeasuredGait,
-    detected: &BTreeMap<PathBuf, (predgait_osim::Trc, MarkerEvents)>,
+    detected: &[Option<&(predgait_osim::Trc, MarkerEvents)>],
     notes: &mut Vec<String>,
 ) -> Option<WalkingSpeed> {
     let mut strides = Vec::new();
     for s in &measured.used {
         let te = &trials[s.trial];
-        let (Some(m), Some(EventSource::Markers)) = (&te.markers, te.source(s.side)) else { continue };
-        let (trc, ev) = &detected[m];
+        let (Some(m), Some(EventSource::Markers), Some((trc, ev))) = (&te.markers, te.source(s.side), detected[s.trial]) else { continue };
         let at = |t| forward_position(&trc.time, &ev.sacrum, &ev.frame.forward, t);
         match (at(s.start), at(s.end)) {
             (Some(a), Some(b)) => strides.push((b - a, s.end - s.start)),
@@ -188,6 +190,14 @@ fn marker_speed(
         }
     }
     average_speed(&strides)
+}
+
+/// The marker names of a trial's `[gait_events]` (Plug-in Gait's where not given; the shared
+/// validation has checked that each list holds two names).
+fn marker_names(e: &GaitEvents) -> MarkerNames {
+    let d = MarkerNames::default();
+    let pair = |v: &Option<Vec<String>>, d: [String; 2]| v.as_ref().map_or(d, |v| [v[0].clone(), v[1].clone()]);
+    MarkerNames { heel: pair(&e.heel_markers, d.heel), toe: pair(&e.toe_markers, d.toe), psis: pair(&e.psis_markers, d.psis) }
 }
 
 /// Heel strikes within the trial's time range `[t0, t1]` from column `column` of the events' GRF file.

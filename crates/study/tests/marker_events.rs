@@ -253,5 +253,8 @@ fn marker_trial_errors_and_strides_beyond_the_ik() {
     std::fs::write(dir.join("renamed.trc"), text).unwrap();
     let e = read(toml("markers = \"renamed.trc\"\n", "speed = 1.2\n")).unwrap_err().to_string();
     assert!(e.contains("gait_events.\"short_IK.mot\".markers: ") && e.contains("no marker 'LHEE'"), "{e}");
+    // named as the lab names them, the same events
+    let q = read(toml("markers = \"renamed.trc\"\nheel_markers = [\"L_HEEL\", \"RHEE\"]\n", "speed = 1.2\n")).unwrap();
+    assert_eq!((q.trials[0].left.clone(), q.trials[0].right.clone()), (p.trials[0].left.clone(), p.trials[0].right.clone()));
     std::fs::remove_dir_all(&dir).ok();
 }

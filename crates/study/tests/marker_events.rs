@@ -194,6 +194,18 @@ fn bcn_cp1_strides_speed_and_mean_sd_from_markers_only() {
     assert!(v.strides >= 4 && p.speed == v.speed);
     // The child's speed as PredSim imposed it (the workshop's participant file): 1.124 m/s.
     assert!((v.speed - 1.124).abs() < 0.1, "measured {} m/s", v.speed);
+    // Against the lab's IK: the pelvis origin (pelvis_tx, walking along the lab's X either way)
+    // over the same strides travels as far as the PSIS midpoint does.
+    let (mut dist, mut secs) = (0.0, 0.0);
+    for s in &p.measured.used {
+        let st = predgait_osim::read_storage(&p.trials[s.trial].file).unwrap();
+        let (t, x) = (st.time().unwrap(), st.series(st.column("pelvis_tx").unwrap()));
+        let at = |u: f64| x[t.iter().position(|ti| (ti - u).abs() < 1e-6).expect("a heel strike at an IK frame")];
+        dist += (at(s.end) - at(s.start)).abs();
+        secs += s.end - s.start;
+    }
+    println!("  IK pelvis_tx over the same strides: {:.4} m/s (markers {:.4} m/s)", dist / secs, v.speed);
+    assert!((v.speed - dist / secs).abs() < 0.005 * v.speed, "markers {} m/s, IK {} m/s", v.speed, dist / secs);
     for side in Side::BOTH {
         let k = &p.measured.curves[&("knee_flexion", side)];
         assert_eq!(k.n_strides, per_side(side));

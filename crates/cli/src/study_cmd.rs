@@ -115,12 +115,33 @@ fn outcome_text(o: &Outcome) -> String {
     }
 }
 
+/// One participant's measured gait: strides per side, rejected strides, the speed and its source.
+fn measured_line(p: &predgait_study::participant::Participant) -> String {
+    use predgait_study::dofs::Side;
+    let n = |s: Side| p.measured.used.iter().filter(|x| x.side == s).count();
+    let speed = match p.measured_speed {
+        Some(v) if v.speed == p.speed => format!("speed {:.3} m/s measured from the markers over {} strides", p.speed, v.strides),
+        Some(v) => format!("speed {:.3} m/s (given; the markers give {:.3} m/s over {} strides)", p.speed, v.speed, v.strides),
+        None => format!("speed {:.3} m/s (given)", p.speed),
+    };
+    format!(
+        "{}: {} left + {} right strides ({} not used, see the report), {speed}",
+        p.id,
+        n(Side::Left),
+        n(Side::Right),
+        p.measured.rejected.len()
+    )
+}
+
 fn run_cmd(args: &RunArgs) -> Result<CliOutcome, String> {
     let study = load(&args.study)?;
     let exec = CommandExecutor::from_study(study.solver.as_deref())?;
     let workers = args.workers.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let n = plan(&study).len();
     eprintln!("study {}: {n} solves, {workers} workers, results in {}", study.name, study.out.display());
+    for p in &study.participants {
+        eprintln!("{}", measured_line(p));
+    }
     let progress = |e: Event| match e {
         Event::Started { spec, index, total } => eprintln!("[{}/{total}] {} started", index + 1, spec.id()),
         Event::Running { spec, last_line, seconds } => eprintln!("      {} running {seconds:.0} s: {last_line}", spec.id()),

@@ -138,7 +138,15 @@ fn bcn_cp1_study_from_markers_only() {
         ),
     )
     .unwrap();
-    ok(&run(&["study", "run", study.to_str().unwrap()], &[]));
+    let o = run(&["study", "run", study.to_str().unwrap()], &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(
+            "BCN_CP1: 6 left + 6 right strides (12 not used, see the report), speed 1.127 m/s measured from the markers over 12 strides"
+        ),
+        "{err}"
+    );
+    ok(&o);
     let a: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/analysis/analysis.json")).unwrap()).unwrap();
     let p = &a["participants"][0];
     let measured = p["measured_speed"]["speed"].as_f64().unwrap();

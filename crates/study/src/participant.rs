@@ -65,55 +65,8 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
     }
     let mut notes = Vec::new();
     // Marker files detected once each (a trial's left and right IK share one).
-    let mut detected: BTreeMap<(PathBuf, MarkerNames), (predgait_osim::Trc, MarkerEvents)> = BTreeMap::new();
-    let mut trials = Vec::new();
-    for g in gait {
-        let sec = format!("gait_events.\"{}\"", g.display());
-        let e = f.events(g).ok_or_else(|| err(&sec, "missing (markers = \"FILE.trc\", or left = […], right = […] heel strikes)"))?;
-        let path = f.resolve(g);
-        let trial = read_trial(&path).map_err(|m| err(&sec, &m))?;
-        let (t0, t1) = (trial.time[0], *trial.time.last().expect("read_trial keeps at least two samples"));
-        let markers = e.markers.as_deref().map(|m| (f.resolve(m), marker_names(e)));
-        if let Some(key) = &markers {
-            if !detected.contains_key(key) {
-                let (m, names) = key;
-                let trc = predgait_osim::read_trc(m).map_err(|x| err(&format!("{sec}.markers"), &x.to_string()))?;
-                let ev = detect(&trc, names, &m.display().to_string()).map_err(|x| err(&format!("{sec}.markers"), &x))?;
-                notes.extend(ev.notes.iter().cloned());
-                detected.insert(key.clone(), (trc, ev));
-            }
-        }
-        let mut te = TrialEvents::typed(path.clone(), Vec::new(), Vec::new());
-        te.markers = markers.as_ref().map(|m| m.0.clone());
-        for side in Side::BOTH {
-            let s = side_index(side);
-            let (list, column) = match side {
-                Side::Left => (&e.left, &e.grf_left),
-                Side::Right => (&e.right, &e.grf_right),
-            };
-            // One source per side (the shared validation refuses two), in the order of preference.
-            let (hs, source) = if e.from_markers(side.name()) {
-                let ev = &detected[markers.as_ref().expect("from_markers needs markers")].1;
-                te.toe_offs[s] = ev.sides[s].toe_offs.clone();
-                (ev.sides[s].heel_strikes.clone(), EventSource::Markers)
-            } else if let Some(col) = column.as_ref().filter(|_| list.is_none()) {
-                let hs = grf_heel_strikes(&f, e, col, t0, t1).map_err(|m| err(&sec, &m))?;
-                check_heel_strikes(&trial, side, &hs).map_err(|m| err(&format!("{sec}.grf_{}", side.name()), &m))?;
-                (hs, EventSource::ForcePlate)
-            } else if let Some(l) = list {
-                check_heel_strikes(&trial, side, l).map_err(|m| err(&format!("{sec}.{}", side.name()), &m))?;
-                (l.clone(), EventSource::Typed)
-            } else {
-                continue;
-            };
-            te.sources[s] = (!hs.is_empty()).then_some(source);
-            match side {
-                Side::Left => te.left = hs,
-                Side::Right => te.right = hs,
-            }
-        }
-        trials.push(te);
-    }
+    let mut detected: Detected = BTreeMap::new();
+    let trials = gait.iter().map(|g| trial_events(&f, &file, g, &mut detected, &mut notes)).collect::<Result<Vec<_>, _>>()?;
     let ranges = match f.model() {
         Some(m) => Some(IkRanges::from_model(&m).map_err(|x| err("participant.model", &format!("reading the coordinate ranges: {x}")))?),
         None => {
@@ -164,6 +117,65 @@ pub fn read_participant(path: &Path) -> Result<Participant, FormatError> {
         ));
     }
     Ok(Participant { file: path.to_path_buf(), id: f.participant.id, speed, measured_speed, trials, measured, notes })
+}
+
+/// Marker trials read and their events detected, by file and marker names.
+type Detected = BTreeMap<(PathBuf, MarkerNames), (predgait_osim::Trc, MarkerEvents)>;
+
+/// The events of gait trial `g` (as written in `participant.gait`), each side from its one source.
+fn trial_events(
+    f: &ParticipantFile,
+    file: &str,
+    g: &Path,
+    detected: &mut Detected,
+    notes: &mut Vec<String>,
+) -> Result<TrialEvents, FormatError> {
+    let err = |field: &str, m: &str| FormatError::new(file, field, m);
+    let sec = format!("gait_events.\"{}\"", g.display());
+    let e = f.events(g).ok_or_else(|| err(&sec, "missing (markers = \"FILE.trc\", or left = […], right = […] heel strikes)"))?;
+    let path = f.resolve(g);
+    let trial = read_trial(&path).map_err(|m| err(&sec, &m))?;
+    let (t0, t1) = (trial.time[0], *trial.time.last().expect("read_trial keeps at least two samples"));
+    let markers = e.markers.as_deref().map(|m| (f.resolve(m), marker_names(e)));
+    if let Some(key) = &markers {
+        if !detected.contains_key(key) {
+            let (m, names) = key;
+            let trc = predgait_osim::read_trc(m).map_err(|x| err(&format!("{sec}.markers"), &x.to_string()))?;
+            let ev = detect(&trc, names, &m.display().to_string()).map_err(|x| err(&format!("{sec}.markers"), &x))?;
+            notes.extend(ev.notes.iter().cloned());
+            detected.insert(key.clone(), (trc, ev));
+        }
+    }
+    let mut te = TrialEvents::typed(path.clone(), Vec::new(), Vec::new());
+    te.markers = markers.as_ref().map(|m| m.0.clone());
+    for side in Side::BOTH {
+        let s = side_index(side);
+        let (list, column) = match side {
+            Side::Left => (&e.left, &e.grf_left),
+            Side::Right => (&e.right, &e.grf_right),
+        };
+        // One source per side (the shared validation refuses two), in the order of preference.
+        let (hs, source) = if e.from_markers(side.name()) {
+            let ev = &detected[markers.as_ref().expect("from_markers needs markers")].1;
+            te.toe_offs[s] = ev.sides[s].toe_offs.clone();
+            (ev.sides[s].heel_strikes.clone(), EventSource::Markers)
+        } else if let Some(col) = column.as_ref().filter(|_| list.is_none()) {
+            let hs = grf_heel_strikes(f, e, col, t0, t1).map_err(|m| err(&sec, &m))?;
+            check_heel_strikes(&trial, side, &hs).map_err(|m| err(&format!("{sec}.grf_{}", side.name()), &m))?;
+            (hs, EventSource::ForcePlate)
+        } else if let Some(l) = list {
+            check_heel_strikes(&trial, side, l).map_err(|m| err(&format!("{sec}.{}", side.name()), &m))?;
+            (l.clone(), EventSource::Typed)
+        } else {
+            continue;
+        };
+        te.sources[s] = (!hs.is_empty()).then_some(source);
+        match side {
+            Side::Left => te.left = hs,
+            Side::Right => te.right = hs,
+        }
+    }
+    Ok(te)
 }
 
 /// The seed's walking speed over the strides used whose events come from markers.

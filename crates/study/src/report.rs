@@ -388,11 +388,14 @@ fn spm_section(a: &StudyAnalysis) -> String {
         })
         .collect();
     if !refused.is_empty() && refused.len() == a.spm.len() {
+        let most = a.spm.iter().map(|r| r.n_participants).max().unwrap_or(0);
         return format!(
-            "<h2>SPM1D: GEN vs each model</h2><p class=\"note\" id=\"spm-refused\">No SPM1D test: the study has too few participants for a verdict \
-             (at least {} are needed; the legs of one child are not independent samples, and with one child the pairs are its two legs: \
-             df = 1). The curves and RMSD / r per participant stand without one.</p>",
-            a.spm_min_participants
+            "<h2>SPM1D: GEN vs each model</h2><p class=\"note\" id=\"spm-refused\">No SPM1D test: at most {most} participant{} with both \
+             solutions per DOF, too few for a verdict (at least {} are needed: the legs of one child are not independent samples{}). \
+             The curves and RMSD / r per participant stand without one.</p>",
+            if most == 1 { "" } else { "s" },
+            a.spm_min_participants,
+            if most == 1 { ", and one child's pairs are its two legs, df = 1" } else { "" }
         );
     }
     let mut s = format!(

@@ -4,9 +4,10 @@
 //! paired t-tests GEN vs each model per DOF (legs pooled), and Shapley values of W, C, G.
 //!
 //! SPM1D is computed only across enough participants ([`Study::spm_min_participants`], default
-//! [`predgait_formats::study::DEFAULT_SPM_MIN_PARTICIPANTS`] = 5) and refused, saying so, below that. The seed pools both
-//! legs of each child (pairs = participants × legs), but the two legs of one child are not
-//! independent samples of the children the test speaks about: the sample is the participants.
+//! [`predgait_formats::study::DEFAULT_SPM_MIN_PARTICIPANTS`] = 5) and refused, saying so, below
+//! that. The seed pools both legs of each child (pairs = participants × legs), but the two legs of
+//! one child are not independent samples of the children the test speaks about: the sample is
+//! the participants.
 //! One child gives 2 pairs, df = 1 and an RFT threshold of ±1286 on 101 nodes — a "significant"
 //! cluster from two curves. Five keeps the conservative count (one observation per child) at
 //! 4 degrees of freedom, where the two-tailed 0D critical t (2.78) is within 1.5× of its

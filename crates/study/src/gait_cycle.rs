@@ -5,8 +5,8 @@
 //! Every complete stride of every trial is used, except those that cannot be: a stride reaching
 //! beyond the IK's frames (the lab's IK covers only part of the walk the markers saw), a stride
 //! from markers that does not hold exactly one toe off of its side (an event lost in a marker gap
-//! joins two strides into one) and a stride with an angle of failed IK ([`crate::ik_check`]). Each of those is rejected with a note
-//! ([`MeasuredGait::rejected`]).
+//! joins two strides into one) and a stride with an angle of failed IK ([`crate::ik_check`]). Each
+//! of those is rejected with a note ([`MeasuredGait::rejected`]).
 
 use crate::dofs::{Dof, Side, DOFS};
 use crate::ik_check::IkRanges;
@@ -211,7 +211,8 @@ impl MeasuredGait {
 }
 
 /// Cut every trial into cycles at its heel strikes and average per side. A cycle beyond the IK's
-/// frames, or (with `ranges`) with an angle of failed IK, is rejected with a note.
+/// frames, from markers without exactly one toe off, or (with `ranges`) with an angle of failed
+/// IK is rejected with a note.
 pub fn measured_gait(trials: &[TrialEvents], ranges: Option<&IkRanges>, what: &str) -> Result<MeasuredGait, String> {
     let mut strides: BTreeMap<(&'static str, Side), Vec<Vec<f64>>> = BTreeMap::new();
     let (mut used, mut rejected) = (Vec::new(), Vec::new());

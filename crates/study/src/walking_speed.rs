@@ -31,7 +31,8 @@ pub fn forward_position(time: &[f64], sacrum: &[[f64; 3]], forward: &[f64; 3], t
     Some(a + (b - a) * (t - time[k - 1]) / (time[k] - time[k - 1]))
 }
 
-/// The average speed over strides given as (forward displacement m, duration s); `None` without strides.
+/// The average speed over strides given as (forward displacement m, duration s); `None` without
+/// strides.
 pub fn average_speed(strides: &[(f64, f64)]) -> Option<WalkingSpeed> {
     let seconds: f64 = strides.iter().map(|s| s.1).sum();
     (!strides.is_empty() && seconds > 0.0).then(|| WalkingSpeed {

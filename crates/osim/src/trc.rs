@@ -11,9 +11,8 @@
 //! numbers belong, time finite and strictly increasing, `Units` one of `mm`, `cm`, `m`.
 //! Positions are returned in metres.
 //!
-//! Limits as for motion files ([`crate::input`]): at most
-//! [`MAX_STORAGE_BYTES`](crate::input::MAX_STORAGE_BYTES) and
-//! [`MAX_STORAGE_COLUMNS`](crate::input::MAX_STORAGE_COLUMNS) columns (3 per marker + 2).
+//! Limits as for motion files ([`crate::input`]): at most [`MAX_STORAGE_BYTES`] and
+//! [`MAX_STORAGE_COLUMNS`] columns (3 per marker + 2).
 
 use crate::error::{OsimError, Result};
 use crate::input::{read_text_file, MAX_STORAGE_BYTES, MAX_STORAGE_COLUMNS};

@@ -141,6 +141,49 @@ fn failed_solves_are_reported_and_retried() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A one-participant GEN + W study whose guesses include gen-solution.
+fn gen_solution_study(dir: &std::path::Path) -> std::path::PathBuf {
+    let study = write_study(dir, 1, Some(&["GEN", "W"]));
+    let text = std::fs::read_to_string(&study).unwrap();
+    let guesses = "guesses = [\"quasi-random\", \"measured\", \"gen-solution\"]";
+    std::fs::write(&study, text.replace("guesses = [\"quasi-random\", \"measured\"]", guesses)).unwrap();
+    study
+}
+
+#[test]
+fn gen_solution_guess_continues_the_other_models_from_gens_best() {
+    let Some(()) = python_or_skip("gen_solution_guess_continues_the_other_models_from_gens_best") else { return };
+    let dir = scratch("gen-solution");
+    let study = gen_solution_study(&dir);
+    let s = study.to_str().unwrap();
+    let log = dir.join("stand-in.log");
+    ok(&run(&["study", "run", s, "--workers", "2"], &[("STAND_IN_LOG", log.to_str().unwrap())]));
+    // GEN from its two guesses, W from three: the third continues from GEN's
+    // lower-cost solve (the stand-in's GEN reaches the lower cost from the
+    // measured guess, g1).
+    let mut ids = finished(&dir.join("out"));
+    ids.sort();
+    assert_eq!(ids, ["P1__GEN__g0", "P1__GEN__g1", "P1__W__g0", "P1__W__g1", "P1__W__g2"]);
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let w2: Vec<&str> = calls.lines().filter(|l| l.starts_with("simulate P1 W ") && l.contains("P1__W__g2")).collect();
+    assert_eq!(w2.len(), 1, "{calls}");
+    assert!(w2[0].contains("solves/P1__GEN__g1 "), "{}", w2[0]);
+    // A second run finds every solve finished (the GEN solution's digest unchanged).
+    ok(&run(&["study", "run", s], &[("STAND_IN_LOG", log.to_str().unwrap())]));
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), calls);
+    // With GEN's solves failing there is nothing to continue from: W's third
+    // solve fails, naming why.
+    let dir2 = scratch("gen-solution-failed");
+    let study2 = gen_solution_study(&dir2);
+    let o = run(&["study", "run", study2.to_str().unwrap()], &[("STAND_IN_FAIL", "GEN")]);
+    assert!(!o.status.success());
+    let st: Value = serde_json::from_str(&ok(&run(&["study", "status", study2.to_str().unwrap(), "--json"], &[]))).unwrap();
+    let w2 = st.as_array().unwrap().iter().find(|x| x["note"].as_str().is_some_and(|n| n.contains("no converged GEN solve"))).cloned();
+    assert!(w2.is_some(), "{st}");
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_dir_all(&dir2).ok();
+}
+
 #[test]
 fn study_file_errors_name_file_and_key() {
     let dir = scratch("errors");

@@ -5,7 +5,10 @@
 //! name = "BCN pilot"                          # optional (default: the file's stem)
 //! participants = ["BCN_CP1.toml"]             # participant TOMLs (personalization contract)
 //! out = "study-out"                           # the result store
-//! guesses = ["quasi-random", "measured"]      # ≥ 2: quasi-random | measured | FILE.mot
+//! guesses = ["quasi-random", "measured", "gen-solution"]
+//!                                             # ≥ 2 of quasi-random | measured | FILE.mot, and
+//!                                             # gen-solution: the other models also continue from
+//!                                             # GEN's best converged solution
 //! mesh = 100                                  # mesh intervals
 //! config = "predsim-cp-2d.toml"               # optional SIM.toml for `predgait simulate`
 //! max_iter = 3000                             # optional IPOPT iteration limit
@@ -83,6 +86,10 @@ pub struct Study {
     pub solve_time_limit: Option<f64>,
 }
 
+/// The guess that continues a participant's other models from its GEN
+/// model's best converged solution (all variables and multipliers).
+pub const GEN_SOLUTION: &str = "gen-solution";
+
 /// The default per-solve wall-clock limit (s): a 3D solve of 100 intervals
 /// takes 3–5 min on 2 cores, a 2D CP solve under 5 min, PredSim's own 3D
 /// run 94 min; an hour stops a hung solve without cutting a slow one.
@@ -141,8 +148,15 @@ impl StudyFile {
         if s.participants.is_empty() {
             return err("participants", "no participants".into());
         }
-        if s.guesses.len() < 2 {
-            return err("guesses", format!("the seed solves every model from at least 2 initial guesses, found {}", s.guesses.len()));
+        let cold = s.guesses.iter().filter(|g| g.as_str() != GEN_SOLUTION).count();
+        if cold < 2 {
+            return err(
+                "guesses",
+                format!(
+                    "the seed solves every model from at least 2 initial guesses, found {cold}{}",
+                    if cold < s.guesses.len() { " (besides gen-solution)" } else { "" }
+                ),
+            );
         }
         for (i, g) in s.guesses.iter().enumerate() {
             if s.guesses[..i].contains(g) {

@@ -49,6 +49,8 @@ pub fn solve_inputs(study: &Study, participant_file: &Path, guess: &GuessSpec, m
         GuessSpec::QuasiRandom => {}
         GuessSpec::Measured => add(&mut d, measured)?,
         GuessSpec::File(f) => add(&mut d, f)?,
+        // The GEN solution continued from (the caller adds its solution.bin).
+        GuessSpec::GenSolution => {}
     }
     Ok(d)
 }
@@ -62,7 +64,7 @@ fn config_tables(config: &Path) -> Result<Vec<PathBuf>, String> {
     Ok([&sim.coordinate_bounds, &sim.specific_tensions, &sim.slow_twitch_ratios]
         .into_iter()
         .flatten()
-        .filter(|name| !["predsim", "model", "none"].contains(&name.as_str()))
+        .filter(|name| !["predsim", "predsim-2024", "model", "none"].contains(&name.as_str()))
         .map(|name| dir.join(name))
         .collect())
 }

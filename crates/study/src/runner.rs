@@ -2,8 +2,10 @@
 //! is not finished, by local parallel workers or one at a time as Slurm array tasks.
 
 use crate::executor::Executor;
-use crate::store::{plan, simulate_args, FailureNote, RecordedSettings, SolveRecord, SolveSpec, Store, PERSONALIZED_MARK, RECORD};
-use crate::study_config::Study;
+use crate::store::{
+    gen_solution, gen_solves, plan, simulate_args, FailureNote, RecordedSettings, SolveRecord, SolveSpec, Store, PERSONALIZED_MARK, RECORD,
+};
+use crate::study_config::{GuessSpec, Study};
 use predgait_formats::Summary;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -56,7 +58,7 @@ fn last_line(path: &std::path::Path) -> String {
 
 /// The settings a finished solve must match for a re-run to reuse it: the study's settings and the
 /// contents of every input file ([`crate::inputs`]).
-fn settings(study: &Study, s: &SolveSpec) -> Result<RecordedSettings, String> {
+fn settings(study: &Study, store: &Store, s: &SolveSpec) -> Result<RecordedSettings, String> {
     let p = study.participants.iter().find(|p| p.id == s.participant).ok_or_else(|| format!("unknown participant {}", s.participant))?;
     let measured = crate::study_config::absolute(p.measured_guess());
     Ok(RecordedSettings {
@@ -66,8 +68,34 @@ fn settings(study: &Study, s: &SolveSpec) -> Result<RecordedSettings, String> {
         max_iter: study.max_iter,
         speed: p.speed,
         pass_personalization: study.pass_personalization,
-        inputs: crate::inputs::solve_inputs(study, &p.file, &study.guesses[s.guess], &measured)?,
+        inputs: {
+            let mut d = crate::inputs::solve_inputs(study, &p.file, &study.guesses[s.guess], &measured)?;
+            if study.guesses[s.guess] == GuessSpec::GenSolution {
+                let file = gen_solution(study, store, &s.participant)?.join("solution.bin");
+                d.insert(file.display().to_string(), crate::inputs::digest(&file)?);
+            }
+            d
+        },
     })
+}
+
+/// Wait until every GEN solve of `participant` is finished or failed (a
+/// gen-solution solve continues from the best of them), at most as long as
+/// they may take.
+fn wait_for_gen(study: &Study, store: &Store, participant: &str) -> Result<(), String> {
+    let gen = gen_solves(study, participant);
+    let limit = std::time::Duration::from_secs_f64(study.solve_time_limit * (gen.len() as f64 + 1.0));
+    let t0 = Instant::now();
+    loop {
+        let mut done = true;
+        for g in &gen {
+            done &= store.record(g)?.is_some() || store.failure(g).is_some();
+        }
+        if done || t0.elapsed() > limit {
+            return Ok(());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(500));
+    }
 }
 
 /// The message refusing a result whose inputs or settings changed.
@@ -157,19 +185,26 @@ fn read_summary(dir: &std::path::Path) -> Result<Summary, String> {
 /// Run one solve unless finished. Errors are problems of the study itself (bad store, changed
 /// settings); a failing solver is an [`Outcome::Failed`].
 pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpec) -> Result<Outcome, String> {
-    let want = settings(study, s)?;
-    if let Some(rec) = store.record(s)? {
+    let fail = |msg: String| -> Result<Outcome, String> {
+        let note = FailureNote { solve: s.id(), error: msg };
+        std::fs::write(store.failed_path(s), serde_json::to_string_pretty(&note).expect("a note is JSON")).map_err(|e| e.to_string())?;
+        Ok(Outcome::Failed(note.error))
+    };
+    let finished = store.record(s)?;
+    if study.guesses[s.guess] == GuessSpec::GenSolution && finished.is_none() {
+        wait_for_gen(study, store, &s.participant)?;
+        if let Err(e) = gen_solution(study, store, &s.participant) {
+            return fail(e);
+        }
+    }
+    let want = settings(study, store, s)?;
+    if let Some(rec) = finished {
         if rec.settings != want {
             return Err(stale(&store.solve_dir(s), &rec.settings, &want));
         }
         return Ok(Outcome::Skipped);
     }
     let t0 = Instant::now();
-    let fail = |msg: String| -> Result<Outcome, String> {
-        let note = FailureNote { solve: s.id(), error: msg };
-        std::fs::write(store.failed_path(s), serde_json::to_string_pretty(&note).expect("a note is JSON")).map_err(|e| e.to_string())?;
-        Ok(Outcome::Failed(note.error))
-    };
     if let Err(e) = ensure_personalized(study, store, exec, &s.participant) {
         return fail(e);
     }

@@ -38,6 +38,10 @@ pub fn plan(study: &Study) -> Vec<SolveSpec> {
     for p in &study.participants {
         for m in &study.models {
             for g in 0..study.guesses.len() {
+                // GEN is the model the others continue from, not one of them.
+                if m == "GEN" && study.guesses[g] == GuessSpec::GenSolution {
+                    continue;
+                }
                 v.push(SolveSpec { participant: p.id.clone(), model: m.clone(), guess: g });
             }
         }
@@ -143,6 +147,7 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         GuessSpec::QuasiRandom => "quasi-random".to_string(),
         GuessSpec::Measured => crate::study_config::absolute(p.measured_guess()).display().to_string(),
         GuessSpec::File(f) => f.display().to_string(),
+        GuessSpec::GenSolution => gen_solution(study, store, &p.id)?.display().to_string(),
     };
     let mut a = vec!["simulate".to_string(), "--model".into(), model.display().to_string()];
     if let Some(c) = &study.config {
@@ -161,6 +166,31 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         ]);
     }
     Ok(a)
+}
+
+/// The participant's GEN solves (every guess but gen-solution).
+pub fn gen_solves(study: &Study, participant: &str) -> Vec<SolveSpec> {
+    (0..study.guesses.len())
+        .filter(|&g| study.guesses[g] != GuessSpec::GenSolution)
+        .map(|g| SolveSpec { participant: participant.to_string(), model: "GEN".into(), guess: g })
+        .collect()
+}
+
+/// The folder of the participant's lowest-cost converged GEN solve (its
+/// solution.bin continued with `simulate --guess DIR`), or why there is none.
+pub fn gen_solution(study: &Study, store: &Store, participant: &str) -> Result<PathBuf, String> {
+    let mut best: Option<(f64, PathBuf)> = None;
+    for s in gen_solves(study, participant) {
+        if let Some(r) = store.record(&s)? {
+            if let Some(obj) = r.objective.filter(|_| r.converged) {
+                let dir = store.solve_dir(&s);
+                if dir.join("solution.bin").is_file() && best.as_ref().is_none_or(|(b, _)| obj < *b) {
+                    best = Some((obj, dir));
+                }
+            }
+        }
+    }
+    best.map(|(_, d)| d).ok_or_else(|| format!("{participant}: no converged GEN solve (with solution.bin) to continue from"))
 }
 
 /// `solve.json`, the record of a finished solve: what was run, with which settings and inputs, and

@@ -21,6 +21,9 @@ pub enum GuessSpec {
     /// The participant's first gait trial with a stride used ([`crate::participant::Participant::measured_guess`]).
     Measured,
     File(PathBuf),
+    /// The participant's GEN model's lowest-cost converged solution (for the
+    /// other models; GEN itself is not solved from it).
+    GenSolution,
 }
 
 impl GuessSpec {
@@ -29,6 +32,7 @@ impl GuessSpec {
             GuessSpec::QuasiRandom => "quasi-random".into(),
             GuessSpec::Measured => "measured".into(),
             GuessSpec::File(p) => p.display().to_string(),
+            GuessSpec::GenSolution => predgait_formats::study::GEN_SOLUTION.into(),
         }
     }
 }
@@ -89,6 +93,7 @@ pub fn read_study(path: &Path) -> Result<Study, FormatError> {
         .map(|g| match g.as_str() {
             "quasi-random" => GuessSpec::QuasiRandom,
             "measured" => GuessSpec::Measured,
+            predgait_formats::study::GEN_SOLUTION => GuessSpec::GenSolution,
             f => GuessSpec::File(at(f)),
         })
         .collect();

@@ -111,6 +111,9 @@ def simulate(argv):
                "cost_of_transport": 3.0, "cost_of_transport_muscles": 2.0, "guess": o["guess"], "solve_seconds": 0.0, "evaluation_seconds": 0.0, "n_variables": 0, "n_constraints": 0}
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
+    # A placeholder for the primal-dual point a later solve may continue from.
+    with open(os.path.join(out, "solution.bin"), "w") as f:
+        f.write(f"stand-in solution of {o['model']} from {o['guess']}\n")
     log = os.environ.get("STAND_IN_LOG")
     if log:
         with open(log, "a") as f:

@@ -72,6 +72,14 @@ fn print_report(r: &EvaluationReport) {
             }
         }
     }
+    if r.evaluation.bound_violations.is_empty() {
+        println!("every variable within its bounds");
+    } else {
+        println!("variables out of their bounds (largest excess):");
+        for (v, amount) in &r.evaluation.bound_violations {
+            println!("  {v:45} {amount:.3e}");
+        }
+    }
     println!("largest constraint violation by kind (scaled):");
     for (kind, v) in &r.evaluation.largest_violation_by_kind {
         println!("  {kind:45} {v:.2e}");

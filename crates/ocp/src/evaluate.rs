@@ -264,6 +264,10 @@ pub struct Evaluation {
     pub largest_violation_by_kind: BTreeMap<String, f64>,
     /// The most violated rows.
     pub worst_rows: Vec<Violation>,
+    /// Largest violation of the variable bounds per variable (state or
+    /// control, e.g. "q pelvis_ty", "qddot knee_angle_r"), in its units; only
+    /// variables out of bounds are listed.
+    pub bound_violations: BTreeMap<String, f64>,
     pub mesh_points: Vec<MeshPointReport>,
 }
 
@@ -324,9 +328,20 @@ pub fn evaluate_at(nlp: &mut GaitNlp, x: &[f64], mesh: &MeshTrajectory) -> Evalu
     }
     rows.sort_by(|a, b| b.amount.total_cmp(&a.amount));
     rows.truncate(10);
+    let (xl, xu) = nlp.variable_bounds();
+    let mut bound_violations: BTreeMap<String, f64> = BTreeMap::new();
+    for v in 0..x.len() {
+        let amount = (xl[v] - x[v]).max(x[v] - xu[v]);
+        if amount > 0.0 {
+            let what = nlp.describe_variable(v);
+            let name = what.split_once(": ").map_or(what.as_str(), |(_, n)| n).to_string();
+            let e = bound_violations.entry(name).or_insert(0.0);
+            *e = e.max(amount);
+        }
+    }
     let h = tr.duration / nlp.settings.mesh_intervals as f64;
     let mesh_points = (0..tr.q.len()).map(|k| mesh_point(&nlp.dynamics, tr, k, k as f64 * h)).collect();
-    Evaluation { objective, cost_terms, largest_violation_by_kind: by_kind, worst_rows: rows, mesh_points }
+    Evaluation { objective, cost_terms, largest_violation_by_kind: by_kind, worst_rows: rows, bound_violations, mesh_points }
 }
 
 /// A row's kind: its description without the point and the muscle or

@@ -59,6 +59,11 @@ fn cost_terms_at_predsim_job30() {
     for kind in ["collocation defect of q", "collocation defect of qdot", "collocation defect of a", "periodicity of q"] {
         assert!(v[kind] < 1e-9, "{kind}: {}", v[kind]);
     }
+    // Within predgait's variable bounds (PredSim's tables), up to IPOPT's
+    // bound relaxation (1e-8 relative): a feasible point of the same problem.
+    for (var, amount) in &r.evaluation.bound_violations {
+        assert!(*amount < 2e-8, "{var}: {amount}");
+    }
 }
 
 #[test]

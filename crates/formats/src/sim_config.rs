@@ -125,6 +125,10 @@ pub struct SimulationSection {
     pub guess_final_time: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub guess_pelvis_height: Option<f64>,
+    /// Gait cycles written into the result files (kinematics.mot, grf.mot,
+    /// joint_torques.sto); ≥ 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub output_cycles: Option<usize>,
 }
 
 /// `[contact]`: values replacing the model's on every contact sphere.

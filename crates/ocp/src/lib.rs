@@ -7,6 +7,7 @@ pub mod bounds;
 pub mod collocation;
 pub mod hyper_dual;
 pub mod names;
+pub mod opensim_files;
 pub mod point;
 pub mod results;
 pub mod setup;

@@ -5,7 +5,7 @@
 use crate::point::Workspace;
 use crate::transcription::GaitNlp;
 use predgait_model::kinematics::{forward_kinematics, Stage};
-use predgait_osim::{write_storage, MotionType};
+use predgait_osim::write_storage;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -178,44 +178,10 @@ pub fn cost_of_transport(tr: &Trajectories, mass: f64, distance: f64, basal: f64
     e / (mass * distance)
 }
 
-/// Write kinematics.mot (degrees), grf.mot and muscles.sto into `dir`.
+/// Write muscles.sto into `dir` (kinematics.mot, grf.mot and the other
+/// OpenSim files: [`crate::opensim_files::write_opensim_files`]).
 pub fn write_trajectories(nlp: &GaitNlp, tr: &Trajectories, dir: &Path) -> std::io::Result<()> {
     let model = &nlp.dynamics.model;
-    let mut labels = vec!["time".to_string()];
-    labels.extend(model.coordinates.iter().map(|c| c.name.clone()));
-    let rows: Vec<Vec<f64>> = (0..tr.time.len())
-        .map(|k| {
-            let mut r = vec![tr.time[k]];
-            r.extend(model.coordinates.iter().enumerate().map(|(i, c)| {
-                if c.motion_type == MotionType::Translational {
-                    tr.q[k][i]
-                } else {
-                    tr.q[k][i].to_degrees()
-                }
-            }));
-            r
-        })
-        .collect();
-    write_storage(&dir.join("kinematics.mot"), "predicted kinematics (one gait cycle)", &labels, &rows, true)?;
-    let glabels: Vec<String> = [
-        "time",
-        "ground_force_r_vx",
-        "ground_force_r_vy",
-        "ground_force_r_vz",
-        "ground_force_l_vx",
-        "ground_force_l_vy",
-        "ground_force_l_vz",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let grows: Vec<Vec<f64>> = (0..tr.time.len())
-        .map(|k| {
-            let g = tr.grf[k];
-            vec![tr.time[k], g[0][0], g[0][1], g[0][2], g[1][0], g[1][1], g[1][2]]
-        })
-        .collect();
-    write_storage(&dir.join("grf.mot"), "predicted ground reaction forces", &glabels, &grows, false)?;
     let mut mlabels = vec!["time".to_string()];
     for m in &model.muscles {
         mlabels.push(format!("{}_excitation", m.name));

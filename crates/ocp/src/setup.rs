@@ -173,6 +173,9 @@ pub struct SimulationSettings {
     /// weights as slack controls. None: `acromial` if the model has it,
     /// otherwise no arms.
     pub arm_base_joints: Option<Vec<String>>,
+    /// Gait cycles written into the result files
+    /// ([`crate::opensim_files::write_opensim_files`]); not part of the problem.
+    pub output_cycles: usize,
 }
 
 impl Default for SimulationSettings {
@@ -211,6 +214,7 @@ impl Default for SimulationSettings {
             guess_pelvis_height: None,
             surrogate_tolerance: 1e-3,
             arm_base_joints: None,
+            output_cycles: 1,
         }
     }
 }
@@ -695,7 +699,8 @@ pub fn quasi_random_guess(nlp: &GaitNlp, s: &SimulationSettings) -> Vec<f64> {
 }
 
 /// Data-informed guess from a motion (.mot/.sto with coordinate columns):
-/// the file's time span is taken as one gait cycle, resampled (linear
+/// the file's time span is taken as one gait cycle (its first of N when its
+/// title, as predgait writes it, ends in "(N gait cycles)"), resampled (linear
 /// interpolation) to the collocation points and lasting the file's span or,
 /// when set, `guess_final_time`; speeds by central differences;
 /// the forward translation starts at 0. Muscle states as the quasi-random
@@ -722,8 +727,10 @@ pub fn motion_guess(nlp: &GaitNlp, s: &SimulationSettings, motion: &predgait_osi
     if !missing.is_empty() {
         return Err(format!("{file}: missing coordinate column(s): {}", missing.join(", ")));
     }
-    // A half-cycle problem takes the first half of the motion's cycle.
+    // A file predgait wrote with several cycles (its title says how many)
+    // gives its first; a half-cycle problem takes the first half of that.
     let (t0, mut t1) = (time[0], time[time.len() - 1]);
+    t1 = t0 + (t1 - t0) / crate::opensim_files::cycles_in_title(&motion.name) as f64;
     if s.half_cycle {
         t1 = 0.5 * (t0 + t1);
     }

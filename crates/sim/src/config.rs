@@ -234,6 +234,10 @@ fn resolve_simulation(t: &SimulationSection, path: &Path, c: &Check, s: &mut Sim
     if let Some(v) = t.guess_pelvis_height {
         s.guess_pelvis_height = Some(c.positive(v, &key("guess_pelvis_height"))?);
     }
+    if let Some(n) = t.output_cycles {
+        c.require(n >= 1, &key("output_cycles"), format!("expected an integer ≥ 1, found {n}"))?;
+        s.output_cycles = n;
+    }
     Ok(())
 }
 
@@ -488,6 +492,7 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         slow_twitch_ratios: Some("none".into()),
         guess_final_time: s.guess_final_time,
         guess_pelvis_height: s.guess_pelvis_height,
+        output_cycles: Some(s.output_cycles),
     };
     let k = &s.contact;
     let contact = ContactSection {

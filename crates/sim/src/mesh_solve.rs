@@ -1,7 +1,7 @@
 //! One IPOPT solve of the problem on one mesh, from one guess, with every
 //! output file written: summary.json, kinematics.mot, kinematics.svg,
-//! grf.mot, muscles.sto, settings.toml and solution.bin (the primal–dual
-//! point to continue from).
+//! grf.mot, external_loads.xml, joint_torques.sto, muscles.sto, settings.toml
+//! and solution.bin (the primal–dual point to continue from).
 
 use crate::config::settings_toml;
 use crate::error::SimError;
@@ -137,6 +137,7 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     predgait_ocp::solution_file::write(&out.join("solution.bin"), &nlp, &solution).map_err(SimError::Problem)?;
     let tr = trajectories(&nlp, &x);
     write_trajectories(&nlp, &tr, out).map_err(|e| SimError::io(out, e))?;
+    predgait_ocp::opensim_files::write_opensim_files(&nlp, &x, &tr, out, s.output_cycles).map_err(|e| SimError::io(out, e))?;
     let model = &nlp.dynamics.model;
     let curves: Vec<(String, Vec<f64>)> = model
         .coordinates

@@ -38,7 +38,17 @@ pub struct Simulation {
 }
 
 /// The files of the selected guess's solve that become the run's results.
-const RESULT_FILES: [&str; 6] = ["kinematics.mot", "grf.mot", "muscles.sto", "settings.toml", "kinematics.svg", "solution.bin"];
+const RESULT_FILES: [&str; 9] = [
+    "kinematics.mot",
+    "grf.mot",
+    "external_loads.xml",
+    "joint_torques.sto",
+    "speeds.sto",
+    "muscles.sto",
+    "settings.toml",
+    "kinematics.svg",
+    "solution.bin",
+];
 
 impl Simulation {
     /// The folder of guess `i` (0-based) of several.

@@ -1,0 +1,256 @@
+#!/usr/bin/env python3
+"""Load the result files of `predgait simulate` in OpenSim 4.6 and run OpenSim's
+inverse dynamics on them: the physics round trip of a predicted gait.
+
+    python3 scripts/check_opensim_outputs.py OUT_DIR MODEL.osim [--skip-cycles K]
+
+1. kinematics.mot: every column is `time`, a model coordinate or
+   `<muscle>/activation` of a model muscle (what the GUI animates and colours),
+   and every unlocked coordinate has its column.
+2. external_loads.xml: OpenSim's ExternalLoads reads it; every ExternalForce's
+   body exists and its force, point and torque columns are in grf.mot, which
+   OpenSim reads as a Storage.
+3. InverseDynamicsTool on kinematics.mot with external_loads.xml, the model's own
+   forces all disabled (muscles, contact spheres, limit forces, actuators: ID then
+   gives M q̈ + C − G − Jᵀ F_ext, the generalized forces the multibody needs),
+   no low-pass filter (lowpass_cutoff_frequency −1): OpenSim fits a quintic
+   spline through the coordinates and differentiates it for q̇ and q̈.
+   Its joint moments are compared with joint_torques.sto (predgait's muscle +
+   passive + actuator generalized forces at the same samples), on the rows of
+   cycles K+1 … (the spline's ends are left out; default K = 1 when the files
+   hold more than one cycle).
+
+Prints one JSON object (per coordinate RMS and largest difference, the largest
+joint-moment amplitude, the rows compared) and exits 0; exits 1 when a file does
+not load or a column is missing, 3 when the opensim module is missing.
+"""
+
+import json
+import math
+import os
+import sys
+import tempfile
+
+try:
+    import opensim as osim
+
+    osim.Logger.setLevelString("error")
+except ImportError:
+    print("opensim python module not available")
+    sys.exit(3)
+
+
+def fail(msg):
+    print(f"check_opensim_outputs: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def table(path):
+    """A .mot/.sto file as (labels without time, times, rows)."""
+    st = osim.Storage(path)
+    labels = [st.getColumnLabels().get(i) for i in range(st.getColumnLabels().getSize())]
+    times, rows = [], []
+    for r in range(st.getSize()):
+        v = st.getStateVector(r)
+        times.append(v.getTime())
+        d = v.getData()
+        rows.append([d.get(i) for i in range(d.getSize())])
+    return labels[1:], times, rows
+
+
+def main():
+    args = sys.argv[1:]
+    skip = None
+    if "--skip-cycles" in args:
+        i = args.index("--skip-cycles")
+        skip = int(args[i + 1])
+        del args[i : i + 2]
+    if len(args) != 2:
+        fail("usage: check_opensim_outputs.py OUT_DIR MODEL.osim [--skip-cycles K]")
+    out, model_path = (os.path.abspath(a) for a in args)
+    kin, grf, xml, torques = (os.path.join(out, f) for f in ["kinematics.mot", "grf.mot", "external_loads.xml", "joint_torques.sto"])
+
+    model = osim.Model(model_path)
+    model.initSystem()
+    coords = {c.getName(): c for c in model.getCoordinateSet()}
+    muscles = set()
+    forces = []
+    for c in model.getComponentsList():
+        f = osim.Force.safeDownCast(c)
+        if f is not None:
+            forces.append(f)
+        m = osim.Muscle.safeDownCast(c)
+        if m is not None:
+            muscles.add(m.getName())
+
+    # 1. The motion.
+    klabels, ktimes, _ = table(kin)
+    unknown = [l for l in klabels if l not in coords and not (l.endswith("/activation") and l[: -len("/activation")] in muscles)]
+    if unknown:
+        fail(f"{kin}: columns that are neither a coordinate nor a muscle's activation: {unknown[:5]}")
+    missing = [n for n, c in coords.items() if not c.get_locked() and n not in klabels]
+    if missing:
+        fail(f"{kin}: no column for coordinate(s) {missing}")
+    activations = sum(1 for l in klabels if l.endswith("/activation"))
+    if activations != len(muscles):
+        fail(f"{kin}: {activations} activation columns for {len(muscles)} muscles")
+
+    # 2. The loads.
+    loads = osim.ExternalLoads(xml, True)
+    glabels, gtimes, _ = table(grf)
+    bodies = {b.getName() for b in model.getBodySet()}
+    n_forces = loads.getSize()
+    if n_forces == 0:
+        fail(f"{xml}: no ExternalForce")
+    for i in range(n_forces):
+        ef = loads.get(i)
+        if ef.get_applied_to_body() not in bodies:
+            fail(f"{xml}: {ef.getName()} applied to unknown body {ef.get_applied_to_body()}")
+        for ident in [ef.get_force_identifier(), ef.get_point_identifier(), ef.get_torque_identifier()]:
+            for d in "xyz":
+                if ident + d not in glabels:
+                    fail(f"{grf}: no column {ident + d} (named in {xml})")
+    if abs(gtimes[0] - ktimes[0]) > 1e-9 or abs(gtimes[-1] - ktimes[-1]) > 1e-9:
+        fail(f"{grf} spans {gtimes[0]}–{gtimes[-1]} s, {kin} {ktimes[0]}–{ktimes[-1]} s")
+
+    # 3. Inverse dynamics with every model force disabled.
+    for f in forces:
+        f.set_appliesForce(False)
+    model.initSystem()
+    results = tempfile.mkdtemp(prefix="predgait-id-")
+    tool = osim.InverseDynamicsTool()
+    tool.setModel(model)
+    tool.setCoordinatesFileName(kin)
+    tool.setExternalLoadsFileName(xml)
+    tool.setLowpassCutoffFrequency(-1)
+    tool.setStartTime(ktimes[0])
+    tool.setEndTime(ktimes[-1])
+    tool.setResultsDir(results)
+    tool.setOutputGenForceFileName("inverse_dynamics.sto")
+    cwd = os.getcwd()
+    os.chdir(out)  # the ExternalLoads' datafile is relative to it
+    try:
+        ok = tool.run()
+    finally:
+        os.chdir(cwd)
+    if not ok:
+        fail("InverseDynamicsTool failed")
+    ilabels, itimes, irows = table(os.path.join(results, "inverse_dynamics.sto"))
+    tlabels, ttimes, trows = table(torques)
+
+    cycles_meta = None
+    with open(kin) as fh:
+        head = fh.readline()
+    # The title says "(N gait cycles)".
+    if "gait cycle" in head:
+        cycles_meta = int(head.rsplit("(", 1)[1].split()[0])
+    n_cycles = cycles_meta or 1
+    if skip is None:
+        skip = 1 if n_cycles > 1 else 0
+    duration = (ktimes[-1] - ktimes[0]) / n_cycles
+    t_from = ktimes[0] + skip * duration - 1e-9
+
+    report = {"rows_compared": 0, "cycles": n_cycles, "skipped_cycles": skip, "coordinates": {}}
+    tindex = {round(t, 7): r for t, r in zip(ttimes, trows)}
+    pairs = []
+    for t, r in zip(itimes, irows):
+        if t < t_from:
+            continue
+        key = round(t, 7)
+        if key not in tindex:
+            fail(f"inverse dynamics at t = {t} has no row in {torques}")
+        pairs.append((r, tindex[key]))
+    report["rows_compared"] = len(pairs)
+    worst_rel = 0.0
+    for name, c in coords.items():
+        if c.get_locked():
+            continue
+        kind = "force" if c.getMotionType() == 2 else "moment"
+        label = f"{name}_{kind}"
+        if label not in ilabels or label not in tlabels:
+            fail(f"{label} missing in OpenSim's or predgait's generalized forces")
+        i, j = ilabels.index(label), tlabels.index(label)
+        diff = [a[i] - b[j] for a, b in pairs]
+        amp = max(abs(b[j]) for _, b in pairs)
+        rms = math.sqrt(sum(d * d for d in diff) / len(diff))
+        report["coordinates"][name] = {
+            "rms_difference": rms,
+            "max_difference": max(abs(d) for d in diff),
+            "max_predgait": amp,
+            "max_opensim": max(abs(a[i]) for a, _ in pairs),
+        }
+    report["exact_kinematics"] = solver_round_trip(model_path, out, coords)
+    print(json.dumps(report, indent=1))
+
+
+def solver_round_trip(model_path, out, coords):
+    """OpenSim's InverseDynamicsSolver at every sample: q from kinematics.mot,
+    q̇ and q̈ from speeds.sto (predgait's own, no spline), the loads of
+    external_loads.xml applied as model components, every other force
+    disabled; compared with joint_torques.sto's muscle + passive + actuator
+    total (`max_difference`) and with that plus the dynamics' residual, i.e.
+    predgait's own inverse dynamics under its contact forces
+    (`max_difference_to_inverse_dynamics`, the same at a converged solution).
+    The files' physics alone: centre of pressure, torque, body and sign
+    conventions, mirroring."""
+    model = osim.Model(model_path)
+    for c in model.getComponentsList():
+        f = osim.Force.safeDownCast(c)
+        if f is not None:
+            f.set_appliesForce(False)
+    cwd = os.getcwd()
+    os.chdir(out)  # the ExternalLoads' datafile is relative to it
+    try:
+        loads = osim.ExternalLoads("external_loads.xml", True)
+        model.addModelComponent(loads)
+        state = model.initSystem()
+    finally:
+        os.chdir(cwd)
+    names = list(coords)
+    cs = {c.getName(): c for c in model.getCoordinateSet()}
+    # Mobility index of each coordinate (the solver works in mobility order).
+    mobility = {}
+    for n in names:
+        for m in names:
+            cs[m].setSpeedValue(state, 0.0)
+        cs[n].setSpeedValue(state, 1.0)
+        u = state.getU()
+        mobility[n] = [i for i in range(u.size()) if abs(u.get(i) - 1.0) < 1e-12][0]
+    klabels, ktimes, krows = table(os.path.join(out, "kinematics.mot"))
+    slabels, stimes, srows = table(os.path.join(out, "speeds.sto"))
+    tlabels, ttimes, trows = table(os.path.join(out, "joint_torques.sto"))
+    solver = osim.InverseDynamicsSolver(model)
+    worst = {n: 0.0 for n in names if not cs[n].get_locked()}
+    worst_id = dict(worst)
+    amplitude = dict(worst)
+    for k, t in enumerate(ktimes):
+        state.setTime(t)
+        udot = osim.Vector(state.getNU(), 0.0)
+        for n in names:
+            c = cs[n]
+            q = krows[k][klabels.index(n)]
+            if c.getMotionType() != 2:
+                q = math.radians(q)  # kinematics.mot is in degrees
+            c.setValue(state, q, False)
+        for n in names:
+            cs[n].setSpeedValue(state, srows[k][slabels.index(n + "/speed")])
+            udot.set(mobility[n], srows[k][slabels.index(n + "/acceleration")])
+        model.realizeVelocity(state)
+        tau = solver.solve(state, udot)
+        for n in worst:
+            kind = "force" if cs[n].getMotionType() == 2 else "moment"
+            mine = trows[k][tlabels.index(f"{n}_{kind}")]
+            residual = trows[k][tlabels.index(f"{n}_residual")]
+            worst[n] = max(worst[n], abs(tau.get(mobility[n]) - mine))
+            worst_id[n] = max(worst_id[n], abs(tau.get(mobility[n]) - mine - residual))
+            amplitude[n] = max(amplitude[n], abs(mine))
+    return {
+        "rows_compared": len(ktimes),
+        "max_difference": worst,
+        "max_difference_to_inverse_dynamics": worst_id,
+        "max_predgait": amplitude,
+    }
+
+
+if __name__ == "__main__":
+    main()

@@ -2,7 +2,7 @@
 """Load the result files of `predgait simulate` in OpenSim 4.6 and run OpenSim's
 inverse dynamics on them: the physics round trip of a predicted gait.
 
-    python3 scripts/check_opensim_outputs.py OUT_DIR MODEL.osim [--skip-cycles K]
+    python3 scripts/check_opensim_outputs.py OUT_DIR MODEL.osim [--skip-cycles K] [--window W]
 
 1. kinematics.mot: every column is `time`, a model coordinate or
    `<muscle>/activation` of a model muscle (what the GUI animates and colours),
@@ -18,7 +18,12 @@ inverse dynamics on them: the physics round trip of a predicted gait.
    Its joint moments are compared with joint_torques.sto (predgait's muscle +
    passive + actuator generalized forces at the same samples), on the rows of
    cycles K+1 … (the spline's ends are left out; default K = 1 when the files
-   hold more than one cycle).
+   hold more than one cycle), on all those rows and on those more than W samples
+   (default 2) from a heel strike (a foot's vertical force rising through 20 N,
+   the study's rule), where the impact's spike in q̈, one or two samples wide,
+   is beyond what a spline through the samples can differentiate.
+4. InverseDynamicsSolver at predgait's own q̇, q̈ (speeds.sto), no spline: the
+   loads files' physics alone, every row.
 
 Prints one JSON object (per coordinate RMS and largest difference, the largest
 joint-moment amplitude, the rows compared) and exits 0; exits 1 when a file does
@@ -60,13 +65,17 @@ def table(path):
 
 def main():
     args = sys.argv[1:]
-    skip = None
+    skip, window = None, 2
     if "--skip-cycles" in args:
         i = args.index("--skip-cycles")
         skip = int(args[i + 1])
         del args[i : i + 2]
+    if "--window" in args:
+        i = args.index("--window")
+        window = int(args[i + 1])
+        del args[i : i + 2]
     if len(args) != 2:
-        fail("usage: check_opensim_outputs.py OUT_DIR MODEL.osim [--skip-cycles K]")
+        fail("usage: check_opensim_outputs.py OUT_DIR MODEL.osim [--skip-cycles K] [--window W]")
     out, model_path = (os.path.abspath(a) for a in args)
     kin, grf, xml, torques = (os.path.join(out, f) for f in ["kinematics.mot", "grf.mot", "external_loads.xml", "joint_torques.sto"])
 
@@ -97,7 +106,7 @@ def main():
 
     # 2. The loads.
     loads = osim.ExternalLoads(xml, True)
-    glabels, gtimes, _ = table(grf)
+    glabels, gtimes, grows = table(grf)
     bodies = {b.getName() for b in model.getBodySet()}
     n_forces = loads.getSize()
     if n_forces == 0:
@@ -150,7 +159,13 @@ def main():
     duration = (ktimes[-1] - ktimes[0]) / n_cycles
     t_from = ktimes[0] + skip * duration - 1e-9
 
-    report = {"rows_compared": 0, "cycles": n_cycles, "skipped_cycles": skip, "coordinates": {}}
+    # Heel strikes: sample indices where a foot's vertical force rises through 20 N.
+    strikes = []
+    for side in "rl":
+        c = glabels.index(f"ground_force_{side}_vy")
+        strikes += [k for k in range(1, len(grows)) if grows[k - 1][c] <= 20.0 < grows[k][c]]
+    gindex = {round(t, 7): k for k, t in enumerate(gtimes)}
+    report = {"rows_compared": 0, "cycles": n_cycles, "skipped_cycles": skip, "window": window, "coordinates": {}}
     tindex = {round(t, 7): r for t, r in zip(ttimes, trows)}
     pairs = []
     for t, r in zip(itimes, irows):
@@ -159,9 +174,11 @@ def main():
         key = round(t, 7)
         if key not in tindex:
             fail(f"inverse dynamics at t = {t} has no row in {torques}")
-        pairs.append((r, tindex[key]))
+        far = all(abs(gindex[key] - h) > window for h in strikes)
+        pairs.append((r, tindex[key], far))
     report["rows_compared"] = len(pairs)
-    worst_rel = 0.0
+    report["rows_away_from_heel_strike"] = sum(1 for p in pairs if p[2])
+    report["heel_strike_samples"] = sorted(strikes)
     for name, c in coords.items():
         if c.get_locked():
             continue
@@ -170,14 +187,16 @@ def main():
         if label not in ilabels or label not in tlabels:
             fail(f"{label} missing in OpenSim's or predgait's generalized forces")
         i, j = ilabels.index(label), tlabels.index(label)
-        diff = [a[i] - b[j] for a, b in pairs]
-        amp = max(abs(b[j]) for _, b in pairs)
-        rms = math.sqrt(sum(d * d for d in diff) / len(diff))
+        diff = [a[i] - b[j] for a, b, _ in pairs]
+        far = [a[i] - b[j] for a, b, f in pairs if f]
+        rms = lambda d: math.sqrt(sum(x * x for x in d) / len(d)) if d else float("nan")
         report["coordinates"][name] = {
-            "rms_difference": rms,
+            "rms_difference": rms(diff),
             "max_difference": max(abs(d) for d in diff),
-            "max_predgait": amp,
-            "max_opensim": max(abs(a[i]) for a, _ in pairs),
+            "rms_difference_away_from_heel_strike": rms(far),
+            "max_difference_away_from_heel_strike": max((abs(d) for d in far), default=float("nan")),
+            "max_predgait": max(abs(b[j]) for _, b, _ in pairs),
+            "max_opensim": max(abs(a[i]) for a, _, _ in pairs),
         }
     report["exact_kinematics"] = solver_round_trip(model_path, out, coords)
     print(json.dumps(report, indent=1))

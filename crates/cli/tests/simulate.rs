@@ -50,7 +50,16 @@ fn check_outputs(dir: &std::path::Path, n_mesh: usize) {
     assert!(k.in_degrees);
     assert_eq!(k.data.len(), n_mesh + 1);
     assert!(k.column("pelvis_tx").is_some());
-    predgait_osim::read_storage(&dir.join("grf.mot")).unwrap();
+    // The GUI's muscle colours: one `<muscle>/activation` column per muscle.
+    assert!(k.labels.iter().any(|l| l.ends_with("/activation")), "{:?}", k.labels);
+    let g = predgait_osim::read_storage(&dir.join("grf.mot")).unwrap();
+    for c in ["ground_force_r_vy", "ground_force_l_pz", "ground_torque_r_y"] {
+        assert!(g.column(c).is_some(), "grf.mot lacks {c}");
+    }
+    assert_eq!(g.data.len(), n_mesh + 1);
+    assert!(std::fs::read_to_string(dir.join("external_loads.xml")).unwrap().contains("<datafile>grf.mot</datafile>"));
+    predgait_osim::read_storage(&dir.join("joint_torques.sto")).unwrap();
+    predgait_osim::read_storage(&dir.join("speeds.sto")).unwrap();
     predgait_osim::read_storage(&dir.join("muscles.sto")).unwrap();
     let settings = std::fs::read_to_string(dir.join("settings.toml")).unwrap();
     assert!(settings.contains(&format!("mesh_intervals = {n_mesh}")));

@@ -136,12 +136,7 @@ def main():
     tool.setEndTime(ktimes[-1])
     tool.setResultsDir(results)
     tool.setOutputGenForceFileName("inverse_dynamics.sto")
-    cwd = os.getcwd()
-    os.chdir(out)  # the ExternalLoads' datafile is relative to it
-    try:
-        ok = tool.run()
-    finally:
-        os.chdir(cwd)
+    ok = tool.run()  # the ExternalLoads' datafile is found beside it
     if not ok:
         fail("InverseDynamicsTool failed")
     ilabels, itimes, irows = table(os.path.join(results, "inverse_dynamics.sto"))
@@ -217,14 +212,10 @@ def solver_round_trip(model_path, out, coords):
         f = osim.Force.safeDownCast(c)
         if f is not None:
             f.set_appliesForce(False)
-    cwd = os.getcwd()
-    os.chdir(out)  # the ExternalLoads' datafile is relative to it
-    try:
-        loads = osim.ExternalLoads("external_loads.xml", True)
-        model.addModelComponent(loads)
-        state = model.initSystem()
-    finally:
-        os.chdir(cwd)
+    # The loads' datafile (grf.mot) is found beside the XML file.
+    loads = osim.ExternalLoads(os.path.join(out, "external_loads.xml"), True)
+    model.addModelComponent(loads)
+    state = model.initSystem()
     names = list(coords)
     cs = {c.getName(): c for c in model.getCoordinateSet()}
     # Mobility index of each coordinate (the solver works in mobility order).

@@ -663,6 +663,7 @@ mod tests {
             ("[simulation]\nfinal_time_bounds = [0.0, 0.0]\n", "simulation.final_time_bounds"),
             ("[simulation]\nactivation_bounds = [-1.0, 2.0]\n", "simulation.activation_bounds"),
             ("[simulation]\nmesh_intervals = 1\n", "simulation.mesh_intervals"),
+            ("[simulation]\noutput_cycles = 0\n", "simulation.output_cycles"),
             ("[simulation]\njoint_damping = -0.1\n", "simulation.joint_damping"),
             ("[simulation]\ncoordinate_stiffness = { mtp_angle = -25.0 }\n", "simulation.coordinate_stiffness.mtp_angle"),
             ("[contact]\nstiffness = -1.0\n", "contact.stiffness"),

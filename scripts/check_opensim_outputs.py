@@ -40,6 +40,7 @@ try:
     import opensim as osim
 
     osim.Logger.setLevelString("error")
+    osim.Logger.removeFileSink()  # no opensim.log in the working folder
 except ImportError:
     print("opensim python module not available")
     sys.exit(3)

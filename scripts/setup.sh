@@ -7,7 +7,8 @@
 #                             a Python virtual environment with pip, and the registry models
 #                             (scripts/fetch-models.sh) in models/registry/.
 #   scripts/setup.sh --tests  also what the tests (scripts/test.sh) need: slurm-wlm, munge and
-#                             chromium from Debian, and OpenSim 4.6's Python package in the venv.
+#                             chromium from Debian, OpenSim 4.6's Python package and pytest in the
+#                             venv.
 #
 # The venv lives at ${PREDGAIT_VENV:-<project>/.venv} (ignored by git): pip never touches the
 # system's python3 (Debian's refuses that, PEP 668). A broken or half-made venv is re-created.
@@ -71,6 +72,8 @@ if ((tests)); then
   # OpenSim 4.6's Python package: the tests that load predgait's written models in OpenSim itself
   # (they skip without it). ~4 s from PyPI.
   "$py" -c "import opensim" >/dev/null 2>&1 || "${pip[@]}" install opensim==4.6
+  # pytest for the Python package's tests (python/tests; scripts/test.sh builds the package).
+  "$py" -c "import pytest" >/dev/null 2>&1 || "${pip[@]}" install pytest
 fi
 "$root/scripts/fetch-models.sh"
 

@@ -1,0 +1,195 @@
+//! `predgait._native`: predgait's library layer for Python (PyO3). The
+//! Python package `predgait` (python/predgait) wraps these functions: they
+//! take and return plain values and JSON text, which the wrapper turns into
+//! dicts and numpy arrays. Errors raise `predgait.PredgaitError` (a
+//! `RuntimeError`) with the message the CLI prints for the same input.
+
+use predgait_ocp::setup::SimulationSettings;
+use predgait_sim::executor::InProcess;
+use predgait_sim::progress::Progress;
+use predgait_sim::{Simulation, SolveSettings};
+use pyo3::create_exception;
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+create_exception!(_native, PredgaitError, PyRuntimeError, "An error of predgait: bad input, a file, IPOPT refusing the problem.");
+
+fn err(message: impl ToString) -> PyErr {
+    PredgaitError::new_err(message.to_string())
+}
+
+fn to_text(v: &Value) -> PyResult<String> {
+    serde_json::to_string(v).map_err(err)
+}
+
+/// The model's contents as `predgait model inspect --json` prints them.
+#[pyfunction]
+fn inspect(path: &str) -> PyResult<String> {
+    let path = Path::new(path);
+    let model = predgait_model::load_model(path).map_err(err)?;
+    let coordinates: Vec<Value> = model
+        .coordinates
+        .iter()
+        .map(|c| {
+            json!({"name": c.name, "default": c.default_value, "range": [c.range[0], c.range[1]],
+                   "motion_type": format!("{:?}", c.motion_type).to_lowercase(), "locked": c.locked, "clamped": c.clamped,
+                   "joint": model.joints[c.joint].name})
+        })
+        .collect();
+    let bodies: Vec<Value> = model
+        .bodies
+        .iter()
+        .skip(1)
+        .map(|b| {
+            let i = b.inertia;
+            let j = b.joint.map(|j| &model.joints[j]);
+            json!({"name": b.name, "mass": b.mass, "mass_center": b.mass_center,
+                   "inertia": [i[0][0], i[1][1], i[2][2], i[0][1], i[0][2], i[1][2]],
+                   "joint": j.map(|j| j.name.clone()), "joint_class": j.map(|j| j.class),
+                   "parent": j.map(|j| model.bodies[j.parent].name.clone())})
+        })
+        .collect();
+    let muscles: Vec<Value> = model
+        .muscles
+        .iter()
+        .map(|m| {
+            json!({"name": m.name, "class": m.class.class_name(), "max_isometric_force": m.max_isometric_force,
+                   "optimal_fiber_length": m.optimal_fiber_length, "tendon_slack_length": m.tendon_slack_length,
+                   "pennation_angle_at_optimal": m.pennation_angle_at_optimal,
+                   "spanned_coordinates": m.spanned_coordinates.iter().map(|&c| model.coordinates[c].name.clone()).collect::<Vec<_>>()})
+        })
+        .collect();
+    let forces: Vec<Value> = model.source.forces.iter().map(|f| json!({"name": f.name(), "class": f.class_name()})).collect();
+    to_text(&json!({"name": model.name, "file": path.display().to_string(), "mass": model.mass(),
+        "coordinates": coordinates, "bodies": bodies, "muscles": muscles, "forces": forces}))
+}
+
+/// Progress lines to a Python callable `callback(line)` (or nowhere).
+struct PyProgress {
+    callback: Option<Py<PyAny>>,
+}
+
+impl PyProgress {
+    fn send(&self, line: &str) {
+        if let Some(cb) = &self.callback {
+            Python::with_gil(|py| {
+                if let Err(e) = cb.call1(py, (line,)) {
+                    // A failing callback does not stop the solve; Python shows why.
+                    e.print(py);
+                }
+            });
+        }
+    }
+}
+
+impl Progress for PyProgress {
+    fn note(&self, line: &str) {
+        self.send(line)
+    }
+    fn output(&self, line: &str) {
+        self.send(line)
+    }
+}
+
+/// `predgait simulate` in this process: the settings of `config` (a
+/// SIM.toml) or predgait's defaults, `speed`, `mesh`, `max_iter` over them;
+/// `guesses` ("quasi-random", motion files, earlier solutions); the results
+/// written into `out` (absent or empty, or replaced with `force`). Returns
+/// summary.json's text. The GIL is released while IPOPT runs.
+#[pyfunction]
+#[pyo3(signature = (model, out, config=None, speed=None, guesses=None, mesh=None, max_iter=None, force=false, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    py: Python<'_>,
+    model: &str,
+    out: &str,
+    config: Option<&str>,
+    speed: Option<f64>,
+    guesses: Option<Vec<String>>,
+    mesh: Option<usize>,
+    max_iter: Option<i32>,
+    force: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let (mut settings, mut solve) = match config {
+        Some(c) => predgait_sim::config::read_config(Path::new(c)).map_err(err)?,
+        None => (SimulationSettings::default(), SolveSettings::default()),
+    };
+    // The ranges the CLI's argument parsers check.
+    if let Some(v) = speed {
+        if v.is_nan() || v <= 0.0 {
+            return Err(err(format!("speed: expected a positive number, found {v}")));
+        }
+        settings.speed = predgait_sim::config::speed_limit(v).map_err(|e| err(format!("speed: {e}")))?;
+    }
+    if let Some(n) = mesh {
+        if n < 2 {
+            return Err(err(format!("mesh: expected an integer ≥ 2, found {n}")));
+        }
+        settings.mesh_intervals = n;
+    }
+    if let Some(k) = max_iter {
+        if k < 0 {
+            return Err(err(format!("max_iter: expected an integer ≥ 0, found {k}")));
+        }
+        solve.max_iter = k;
+    }
+    let guesses = guesses.unwrap_or_else(|| vec!["quasi-random".into()]);
+    let quiet = progress.is_none();
+    let sim = Simulation {
+        model: PathBuf::from(model),
+        settings,
+        solve,
+        guesses,
+        out: PathBuf::from(out),
+        jobs: 1,
+        personalization: None,
+        quiet,
+        force,
+    };
+    let progress = PyProgress { callback: progress };
+    let summary = py.allow_threads(|| sim.run(&InProcess, &progress)).map_err(err)?;
+    serde_json::to_string(&summary).map_err(err)
+}
+
+/// `predgait personalize PARTICIPANT.toml --out DIR`: the eight models and
+/// personalization.json; returns {"files", "warnings", "notes"} as JSON.
+#[pyfunction]
+fn personalize(participant: &str, out: &str) -> PyResult<String> {
+    use predgait_personalize::{personalize, read_participant, Options};
+    let part = read_participant(Path::new(participant)).map_err(err)?;
+    let p = personalize(&part, &Options::default()).map_err(err)?;
+    let written = p.write(Path::new(out)).map_err(err)?;
+    let files: Vec<String> = written.iter().map(|f| f.display().to_string()).collect();
+    to_text(&json!({"files": files, "warnings": p.warnings, "notes": p.notes}))
+}
+
+/// `predgait stats spm-paired --json` on rows of observations.
+#[pyfunction]
+#[pyo3(signature = (a, b, alpha=0.05, two_tailed=true))]
+fn spm_paired(a: Vec<Vec<f64>>, b: Vec<Vec<f64>>, alpha: f64, two_tailed: bool) -> PyResult<String> {
+    let t = predgait_study::ttest_paired(&a, &b).map_err(err)?;
+    let inf = t.inference(alpha, two_tailed).map_err(err)?;
+    to_text(&inf.to_json())
+}
+
+/// `predgait stats shapley --json` on the eight models' values (JSON text).
+#[pyfunction]
+fn shapley(values: &str) -> PyResult<String> {
+    let v: Value = serde_json::from_str(values).map_err(|e| err(format!("invalid JSON: {e}")))?;
+    let m = predgait_study::EightModels::from_json(&v).map_err(err)?;
+    to_text(&predgait_study::shapley(&m).to_json())
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("PredgaitError", m.py().get_type::<PredgaitError>())?;
+    m.add_function(wrap_pyfunction!(inspect, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(personalize, m)?)?;
+    m.add_function(wrap_pyfunction!(spm_paired, m)?)?;
+    m.add_function(wrap_pyfunction!(shapley, m)?)?;
+    Ok(())
+}

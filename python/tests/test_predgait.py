@@ -1,0 +1,89 @@
+"""The Python package against the CLI's contracts and the spm1d fixtures
+(`pip install .` first; run with `python -m pytest python/tests`)."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+import predgait
+
+ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+MODEL = os.path.join(ROOT, "models", "registry", "gait9dof18musc.osim")
+
+
+def test_model_inspect_has_the_clis_fields():
+    m = predgait.Model(MODEL)
+    d = m.inspect()
+    assert set(d) == {"name", "file", "mass", "coordinates", "bodies", "muscles", "forces"}
+    assert len(m.muscles) == 18 and "soleus_r" in m.muscles
+    assert "pelvis_tx" in m.coordinates
+    c = d["coordinates"][0]
+    assert set(c) == {"name", "default", "range", "motion_type", "locked", "clamped", "joint"}
+    mu = d["muscles"][0]
+    assert {"max_isometric_force", "optimal_fiber_length", "tendon_slack_length", "spanned_coordinates"} <= set(mu)
+
+
+def test_a_missing_model_raises_with_the_file_named():
+    with pytest.raises(predgait.PredgaitError, match="nope.osim"):
+        predgait.Model("nope.osim")
+
+
+def test_shapley_values_sum_to_the_full_effect():
+    v = {"GEN": 10.0, "W": 12.0, "C": 15.0, "G": 11.0, "WC": 18.0, "WG": 13.5, "CG": 16.0, "WCG": 21.0}
+    r = predgait.stats.shapley(v)
+    assert r["W"] + r["C"] + r["G"] == pytest.approx(v["WCG"] - v["GEN"], abs=1e-12)
+    # I_WC = ½[(v(WC) − v(W) − v(C) + v(∅)) + (v(WCG) − v(WG) − v(CG) + v(G))]
+    i_wc = 0.5 * ((18.0 - 12.0 - 15.0 + 10.0) + (21.0 - 13.5 - 16.0 + 11.0))
+    assert r["pairs"]["WC"] == pytest.approx(i_wc, abs=1e-12)
+    with pytest.raises(predgait.PredgaitError, match="WCG"):
+        predgait.stats.shapley({k: x for k, x in v.items() if k != "WCG"})
+
+
+def test_spm_paired_equals_spm1d():
+    fixtures = json.load(open(os.path.join(ROOT, "fixtures", "spm", "spm_cases.json")))
+    for case in fixtures["cases"][:3]:
+        for inf in case["inferences"]:
+            r = predgait.stats.spm_paired(np.array(case["A"]), np.array(case["B"]), inf["alpha"], inf["two_tailed"])
+            assert np.allclose(r["t"], case["t"], rtol=1e-10, atol=1e-12), case["name"]
+            assert r["zstar"] == pytest.approx(inf["zstar"], rel=1e-8)
+            assert r["h0_rejected"] == inf["h0_rejected"]
+            assert len(r["clusters"]) == len(inf["clusters"])
+
+
+def test_simulate_returns_the_summary_and_trajectories(tmp_path):
+    lines = []
+    out = tmp_path / "out"
+    r = predgait.simulate(predgait.Model(MODEL), speed=1.2, mesh=4, max_iter=3, out=out, progress=lines.append)
+    assert not r.converged and r.summary["iterations"] == 3
+    assert r.summary["status"] == "Maximum Number of Iterations Exceeded"
+    assert any("variables" in l for l in lines), lines
+    k = r.trajectories["kinematics"]
+    assert k.in_degrees and k.data.shape == (5, len(k.columns))
+    assert "pelvis_tx" in k.columns and "soleus_r/activation" in k.columns
+    g = r.trajectories["grf"]
+    assert g["ground_force_r_vy"].shape == (5,)
+    assert (out / "summary.json").is_file() and (out / "external_loads.xml").is_file()
+    # The files agree with what was returned.
+    assert json.load(open(out / "summary.json"))["objective"] == pytest.approx(r.summary["objective"], rel=1e-15)
+    # A non-empty folder is refused, as by the CLI.
+    with pytest.raises(predgait.PredgaitError, match="not empty|--force|force"):
+        predgait.simulate(MODEL, mesh=4, max_iter=1, out=out)
+
+
+def test_simulate_without_out_and_to_pandas():
+    r = predgait.simulate(MODEL, speed=1.2, mesh=4, max_iter=1)
+    assert r.out is None and r.trajectories["joint_torques"].data.shape[0] == 5
+    pd = pytest.importorskip("pandas")
+    df = r.to_pandas("kinematics")
+    assert isinstance(df, pd.DataFrame) and df.index.name == "time"
+
+
+def test_bad_config_raises_the_clis_message(tmp_path):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text("[simulation]\nmesh_intervalls = 10\n")
+    with pytest.raises(predgait.PredgaitError, match="mesh_intervalls"):
+        predgait.simulate(MODEL, config=cfg, out=tmp_path / "o")
+    with pytest.raises(predgait.PredgaitError, match="speed"):
+        predgait.simulate(MODEL, speed=-1.0, out=tmp_path / "o")

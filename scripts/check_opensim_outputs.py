@@ -4,6 +4,7 @@ inverse dynamics on them: the physics round trip of a predicted gait.
 
     python3 scripts/check_opensim_outputs.py OUT_DIR MODEL.osim [--skip-cycles K] [--window W]
 
+0. Every .mot/.sto file loads as an OpenSim Storage and TimeSeriesTable.
 1. kinematics.mot: every column is `time`, a model coordinate or
    `<muscle>/activation` of a model muscle (what the GUI animates and colours),
    and every unlocked coordinate has its column.
@@ -92,6 +93,15 @@ def main():
         m = osim.Muscle.safeDownCast(c)
         if m is not None:
             muscles.add(m.getName())
+
+    # 0. Every table OpenSim reads, both ways (Storage, as the GUI and the
+    # tools; TimeSeriesTable, as Moco and scripts), with matching sizes.
+    for f in ["kinematics.mot", "grf.mot", "joint_torques.sto", "speeds.sto", "muscles.sto"]:
+        path = os.path.join(out, f)
+        st = osim.Storage(path)
+        ts = osim.TimeSeriesTable(path)
+        if ts.getNumRows() != st.getSize() or ts.getNumColumns() + 1 != st.getColumnLabels().getSize():
+            fail(f"{path}: Storage and TimeSeriesTable read different sizes")
 
     # 1. The motion.
     klabels, ktimes, _ = table(kin)

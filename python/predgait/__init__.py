@@ -111,7 +111,7 @@ class Result:
         return f"<predgait.Result {s['status']!r}, objective {s['objective']}, in {self.out}>"
 
 
-def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=None, out=None, force=False, progress=None):
+def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=None, out=None, force=False, progress=None, cycles=None):
     """Solve the predictive simulation (`predgait simulate`, in this process).
 
     model: a Model or a path; config: a SIM.toml; speed (m/s), mesh
@@ -119,7 +119,9 @@ def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=N
     files or earlier results (folders or solution.bin); out: the folder the
     files go to (absent or empty, or replaced with force=True; a temporary
     folder when None, its trajectories read before it is removed);
-    progress: a callable receiving each progress line (None: quiet).
+    progress: a callable receiving each progress line (None: quiet);
+    cycles: gait cycles written into the OpenSim files (default the
+    config's output_cycles, 1).
     Returns a Result; a run that ends without converging is a Result with
     summary["converged"] False.
     """
@@ -129,12 +131,12 @@ def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=N
     if out is None:
         with tempfile.TemporaryDirectory(prefix="predgait-") as tmp:
             target = os.path.join(tmp, "out")
-            summary = json.loads(_native.simulate(path, target, config, speed, guesses, mesh, max_iter, force, progress))
+            summary = json.loads(_native.simulate(path, target, config, speed, guesses, mesh, max_iter, force, progress, cycles))
             result = Result(summary, target)
             result.out = None
             return result
     out = os.fspath(out)
-    summary = json.loads(_native.simulate(path, out, config, speed, guesses, mesh, max_iter, force, progress))
+    summary = json.loads(_native.simulate(path, out, config, speed, guesses, mesh, max_iter, force, progress, cycles))
     return Result(summary, out)
 
 

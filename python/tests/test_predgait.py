@@ -73,8 +73,10 @@ def test_simulate_returns_the_summary_and_trajectories(tmp_path):
 
 
 def test_simulate_without_out_and_to_pandas():
-    r = predgait.simulate(MODEL, speed=1.2, mesh=4, max_iter=1)
-    assert r.out is None and r.trajectories["joint_torques"].data.shape[0] == 5
+    r = predgait.simulate(MODEL, speed=1.2, mesh=4, max_iter=1, cycles=2)
+    # Two cycles of 4 intervals, the joining sample once.
+    assert r.out is None and r.trajectories["joint_torques"].data.shape[0] == 9
+    assert r.trajectories["kinematics"].title.endswith("(2 gait cycles)")
     pd = pytest.importorskip("pandas")
     df = r.to_pandas("kinematics")
     assert isinstance(df, pd.DataFrame) and df.index.name == "time"

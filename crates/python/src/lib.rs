@@ -96,10 +96,11 @@ impl Progress for PyProgress {
 /// `predgait simulate` in this process: the settings of `config` (a
 /// SIM.toml) or predgait's defaults, `speed`, `mesh`, `max_iter` over them;
 /// `guesses` ("quasi-random", motion files, earlier solutions); the results
-/// written into `out` (absent or empty, or replaced with `force`). Returns
+/// written into `out` (absent or empty, or replaced with `force`), `cycles`
+/// gait cycles in the OpenSim files (SIM.toml's `output_cycles`). Returns
 /// summary.json's text. The GIL is released while IPOPT runs.
 #[pyfunction]
-#[pyo3(signature = (model, out, config=None, speed=None, guesses=None, mesh=None, max_iter=None, force=false, progress=None))]
+#[pyo3(signature = (model, out, config=None, speed=None, guesses=None, mesh=None, max_iter=None, force=false, progress=None, cycles=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -112,6 +113,7 @@ fn simulate(
     max_iter: Option<i32>,
     force: bool,
     progress: Option<Py<PyAny>>,
+    cycles: Option<usize>,
 ) -> PyResult<String> {
     let (mut settings, mut solve) = match config {
         Some(c) => predgait_sim::config::read_config(Path::new(c)).map_err(err)?,
@@ -135,6 +137,12 @@ fn simulate(
             return Err(err(format!("max_iter: expected an integer ≥ 0, found {k}")));
         }
         solve.max_iter = k;
+    }
+    if let Some(n) = cycles {
+        if n < 1 {
+            return Err(err(format!("cycles: expected an integer ≥ 1, found {n}")));
+        }
+        settings.output_cycles = n;
     }
     let guesses = guesses.unwrap_or_else(|| vec!["quasi-random".into()]);
     let quiet = progress.is_none();

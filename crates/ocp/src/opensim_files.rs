@@ -3,7 +3,9 @@
 //! of pressure and free torque (grf.mot) and the ExternalLoads description
 //! that applies it (external_loads.xml), and predgait's own joint torques
 //! (joint_torques.sto), the generalized forces OpenSim's inverse dynamics of
-//! that motion under those loads should give back.
+//! that motion under those loads should give back, with the q̇ and q̈ they
+//! hold at (speeds.sto): OpenSim's InverseDynamicsSolver takes those where
+//! its InverseDynamicsTool differentiates a spline through the samples.
 //!
 //! Contact wrench of a group of spheres (one foot, or the spheres on one
 //! body of it). Sphere i pushes on the foot with F_i (ground frame) at its

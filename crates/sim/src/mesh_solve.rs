@@ -1,7 +1,7 @@
 //! One IPOPT solve of the problem on one mesh, from one guess, with every
 //! output file written: summary.json, kinematics.mot, kinematics.svg,
-//! grf.mot, external_loads.xml, joint_torques.sto, muscles.sto, settings.toml
-//! and solution.bin (the primal–dual point to continue from).
+//! grf.mot, external_loads.xml, joint_torques.sto, speeds.sto, muscles.sto,
+//! settings.toml and solution.bin (the primal–dual point to continue from).
 
 use crate::config::settings_toml;
 use crate::error::SimError;

@@ -89,3 +89,39 @@ def test_bad_config_raises_the_clis_message(tmp_path):
         predgait.simulate(MODEL, config=cfg, out=tmp_path / "o")
     with pytest.raises(predgait.PredgaitError, match="speed"):
         predgait.simulate(MODEL, speed=-1.0, out=tmp_path / "o")
+
+
+def _built_cli():
+    """The predgait binary of this checkout (PREDGAIT_BIN, or the one cargo built)."""
+    for p in [os.environ.get("PREDGAIT_BIN"), os.path.join(ROOT, "target", "release", "predgait"), os.path.join(ROOT, "target", "debug", "predgait")]:
+        if p and os.path.isfile(p):
+            return p
+    return None
+
+
+def test_inspect_equals_the_clis_json():
+    import subprocess
+
+    cli = _built_cli()
+    if cli is None:
+        pytest.skip("no predgait binary built (cargo build -p predgait, or PREDGAIT_BIN)")
+    text = subprocess.run([cli, "model", "inspect", MODEL, "--json"], check=True, capture_output=True, text=True).stdout
+    assert predgait.Model(MODEL).inspect() == json.loads(text)
+
+
+def test_personalize_writes_the_eight_models(tmp_path):
+    model = os.path.join(ROOT, "..", "shared", "models", "cp", "BCN_CP1_PredSim.osim")
+    if not os.path.exists(model):
+        pytest.skip("../shared/models/cp/BCN_CP1_PredSim.osim absent")
+    exam = os.path.join(ROOT, "fixtures", "personalize", "exam.toml")
+    part = tmp_path / "participant.toml"
+    part.write_text(f'[participant]\nid = "FIX"\nmodel = "{os.path.abspath(model)}"\nmass = 64.7\nspeed = 1.124\nexam = "{os.path.abspath(exam)}"\n')
+    r = predgait.personalize(part, tmp_path / "out")
+    names = sorted(os.path.basename(f) for f in r["files"] if f.endswith(".osim"))
+    assert names == sorted(f"FIX_{v}.osim" for v in ["GEN", "W", "C", "G", "WC", "WG", "CG", "WCG"])
+    assert (tmp_path / "out" / "personalization.json").is_file()
+    with pytest.raises(predgait.PredgaitError, match="participant.toml"):
+        bad = tmp_path / "bad" / "participant.toml"
+        bad.parent.mkdir()
+        bad.write_text('[participant]\nid = "FIX"\n')
+        predgait.personalize(bad, tmp_path / "out2")

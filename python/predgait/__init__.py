@@ -36,6 +36,16 @@ class Model:
         coordinates, bodies, muscles, forces."""
         return json.loads(json.dumps(self._inspect))
 
+    def eval(self, state=None, limit_torques="none"):
+        """The fields of `predgait model eval --json` at `state`, a dict
+        {"q": {coordinate: value}, "qdot": …, "qddot": …, "activation":
+        {muscle: a}, "normalized_tendon_force": …,
+        "normalized_tendon_force_derivative": …, "excitation": …,
+        "actuator_activation": {name: a}} (missing entries: OpenSim's default
+        state); limit_torques "predsim" adds PredSim's limit torques."""
+        text = None if state is None else json.dumps(state)
+        return json.loads(_native.eval(self.path, text, limit_torques))
+
     @property
     def name(self):
         return self._inspect["name"]

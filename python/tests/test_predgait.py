@@ -125,3 +125,24 @@ def test_personalize_writes_the_eight_models(tmp_path):
         bad.parent.mkdir()
         bad.write_text('[participant]\nid = "FIX"\n')
         predgait.personalize(bad, tmp_path / "out2")
+
+
+def test_eval_equals_the_clis_json(tmp_path):
+    import subprocess
+
+    m = predgait.Model(MODEL)
+    state = {"q": {"knee_angle_r": -0.5, "hip_flexion_r": 0.3}, "qdot": {"knee_angle_r": 1.0}, "activation": {"soleus_r": 0.4}}
+    r = m.eval(state, limit_torques="predsim")
+    assert {"generalized_forces", "muscles", "bodies", "total_metabolic_rate", "contact_forces", "passive_torques", "actuators"} <= set(r)
+    assert r["muscles"]["soleus_r"]["tendon_force"] > 0
+    with pytest.raises(predgait.PredgaitError, match="unknown coordinate 'knee'"):
+        m.eval({"q": {"knee": 1.0}})
+    with pytest.raises(predgait.PredgaitError, match="limit_torques"):
+        m.eval(limit_torques="opensim")
+    cli = _built_cli()
+    if cli is None:
+        pytest.skip("no predgait binary built (cargo build -p predgait, or PREDGAIT_BIN)")
+    f = tmp_path / "state.json"
+    f.write_text(json.dumps(state))
+    text = subprocess.run([cli, "model", "eval", MODEL, "--state", str(f), "--limit-torques", "predsim", "--json"], check=True, capture_output=True, text=True).stdout
+    assert r == json.loads(text)

@@ -25,6 +25,7 @@ pub mod muscle_surrogate;
 pub mod passive;
 pub mod path;
 mod path_build;
+pub mod report;
 pub mod surrogate;
 pub mod wrap;
 

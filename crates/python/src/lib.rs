@@ -29,41 +29,32 @@ fn to_text(v: &Value) -> PyResult<String> {
 fn inspect(path: &str) -> PyResult<String> {
     let path = Path::new(path);
     let model = predgait_model::load_model(path).map_err(err)?;
-    let coordinates: Vec<Value> = model
-        .coordinates
-        .iter()
-        .map(|c| {
-            json!({"name": c.name, "default": c.default_value, "range": [c.range[0], c.range[1]],
-                   "motion_type": format!("{:?}", c.motion_type).to_lowercase(), "locked": c.locked, "clamped": c.clamped,
-                   "joint": model.joints[c.joint].name})
-        })
-        .collect();
-    let bodies: Vec<Value> = model
-        .bodies
-        .iter()
-        .skip(1)
-        .map(|b| {
-            let i = b.inertia;
-            let j = b.joint.map(|j| &model.joints[j]);
-            json!({"name": b.name, "mass": b.mass, "mass_center": b.mass_center,
-                   "inertia": [i[0][0], i[1][1], i[2][2], i[0][1], i[0][2], i[1][2]],
-                   "joint": j.map(|j| j.name.clone()), "joint_class": j.map(|j| j.class),
-                   "parent": j.map(|j| model.bodies[j.parent].name.clone())})
-        })
-        .collect();
-    let muscles: Vec<Value> = model
-        .muscles
-        .iter()
-        .map(|m| {
-            json!({"name": m.name, "class": m.class.class_name(), "max_isometric_force": m.max_isometric_force,
-                   "optimal_fiber_length": m.optimal_fiber_length, "tendon_slack_length": m.tendon_slack_length,
-                   "pennation_angle_at_optimal": m.pennation_angle_at_optimal,
-                   "spanned_coordinates": m.spanned_coordinates.iter().map(|&c| model.coordinates[c].name.clone()).collect::<Vec<_>>()})
-        })
-        .collect();
-    let forces: Vec<Value> = model.source.forces.iter().map(|f| json!({"name": f.name(), "class": f.class_name()})).collect();
-    to_text(&json!({"name": model.name, "file": path.display().to_string(), "mass": model.mass(),
-        "coordinates": coordinates, "bodies": bodies, "muscles": muscles, "forces": forces}))
+    to_text(&predgait_model::report::inspect_json(&model, path))
+}
+
+/// `predgait model eval --json`: the model at `state` (STATE.json's
+/// contents as JSON text; None: OpenSim's default state), with PredSim's
+/// limit torques when `limit_torques` is "predsim" ("none": the model's own
+/// forces only).
+#[pyfunction]
+#[pyo3(signature = (path, state=None, limit_torques="none"))]
+fn eval(path: &str, state: Option<&str>, limit_torques: &str) -> PyResult<String> {
+    use predgait_model::report::{default_state, eval_json, state_from_json};
+    let predsim = match limit_torques {
+        "predsim" => true,
+        "none" => false,
+        other => return Err(err(format!("limit_torques: expected 'predsim' or 'none', found '{other}'"))),
+    };
+    let model = predgait_model::load_model(Path::new(path)).map_err(err)?;
+    let muscles = predgait_model::muscle_set::MuscleSet::new(&model);
+    let st = match state {
+        Some(text) => {
+            let v: Value = serde_json::from_str(text).map_err(|e| err(format!("state: invalid JSON: {e}")))?;
+            state_from_json(&model, &muscles, &v, "state").map_err(err)?
+        }
+        None => default_state(&model, &muscles),
+    };
+    to_text(&eval_json(&model, &st, predsim).map_err(err)?)
 }
 
 /// Progress lines to a Python callable `callback(line)` (or nowhere).
@@ -195,6 +186,7 @@ fn shapley(values: &str) -> PyResult<String> {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PredgaitError", m.py().get_type::<PredgaitError>())?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
+    m.add_function(wrap_pyfunction!(eval, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(personalize, m)?)?;
     m.add_function(wrap_pyfunction!(spm_paired, m)?)?;

@@ -8,6 +8,7 @@ pub mod collocation;
 pub mod evaluate;
 pub mod hyper_dual;
 pub mod names;
+pub mod opensim_files;
 pub mod point;
 pub mod results;
 pub mod setup;

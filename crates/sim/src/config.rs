@@ -243,6 +243,10 @@ fn resolve_simulation(t: &SimulationSection, path: &Path, c: &Check, s: &mut Sim
     if let Some(v) = t.guess_pelvis_height {
         s.guess_pelvis_height = Some(c.positive(v, &key("guess_pelvis_height"))?);
     }
+    if let Some(n) = t.output_cycles {
+        c.require(n >= 1, &key("output_cycles"), format!("expected an integer ≥ 1, found {n}"))?;
+        s.output_cycles = n;
+    }
     Ok(())
 }
 
@@ -511,6 +515,7 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         slow_twitch_ratios: Some("none".into()),
         guess_final_time: s.guess_final_time,
         guess_pelvis_height: s.guess_pelvis_height,
+        output_cycles: Some(s.output_cycles),
     };
     let k = &s.contact;
     let contact = ContactSection {
@@ -684,6 +689,7 @@ mod tests {
             ("[simulation]\nfinal_time_bounds = [0.0, 0.0]\n", "simulation.final_time_bounds"),
             ("[simulation]\nactivation_bounds = [-1.0, 2.0]\n", "simulation.activation_bounds"),
             ("[simulation]\nmesh_intervals = 1\n", "simulation.mesh_intervals"),
+            ("[simulation]\noutput_cycles = 0\n", "simulation.output_cycles"),
             ("[simulation]\njoint_damping = -0.1\n", "simulation.joint_damping"),
             ("[simulation]\ncoordinate_stiffness = { mtp_angle = -25.0 }\n", "simulation.coordinate_stiffness.mtp_angle"),
             ("[contact]\nstiffness = -1.0\n", "contact.stiffness"),

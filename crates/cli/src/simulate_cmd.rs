@@ -22,7 +22,7 @@ pub struct SimulateArgs {
     /// The imposed average speed (m/s; overrides the settings')
     #[arg(long, value_name = "M_PER_S", value_parser = crate::cli::walking_speed, allow_negative_numbers = true)]
     pub speed: Option<f64>,
-    /// Initial guess: quasi-random (default), FILE.mot, an earlier --out DIR or FILE.bin. Several (repeated or
+    /// Initial guess: quasi-random (default), FILE.mot, an earlier --out DIR or FILE.bin, a PredSim export DIR. Several (repeated or
     /// comma-separated) are each solved in DIR/guess-K/, the lowest-cost converged solution copied to DIR
     #[arg(long, value_name = "GUESS")]
     pub guess: Vec<String>,

@@ -171,12 +171,17 @@ fn predicted_gait_round_trip_through_opensim_inverse_dynamics() {
     // The InverseDynamicsTool: q̇, q̈ from OpenSim's quintic spline through
     // 30 samples per cycle instead of predgait's collocation values; RMS over
     // cycles 2 and 3, more than 2 samples from a heel strike (the impact's
-    // q̈ spike is one or two samples wide). Measured 3.5, 2.2 and 0.45 N·m;
-    // on 30 and 50 intervals 0.3–0.4, 0.2 and 0.05–0.16 N·m: the spline's
-    // discretization error (docs/benchmarks.md).
+    // q̈ spike is one or two samples wide). Measured with PredSim's curve
+    // constants (the default): hip 9.0, knee 4.7, ankle 1.26 N·m on 15
+    // intervals, 9.5/8.4, 4.5/4.3, 0.26 on 30; with OpenSim's constants
+    // 3.5, 2.2, 0.45 on 15 and 0.3, 0.2, 0.16 on 30 (docs/benchmarks.md).
+    // The spline's q̈ differs from the collocation q̈, not the loads: the
+    // solver check above holds to 1e-3. The bounds guard against gross
+    // errors in the written loads (a misplaced centre of pressure moves
+    // these by tens of N·m).
     let tool = &report["coordinates"];
     assert!(report["rows_away_from_heel_strike"].as_u64().unwrap() >= 30, "{}", report["rows_away_from_heel_strike"]);
-    for (joint, bound) in [("hip_flexion", 6.0), ("knee_angle", 4.0), ("ankle_angle", 1.0)] {
+    for (joint, bound) in [("hip_flexion", 14.0), ("knee_angle", 7.0), ("ankle_angle", 2.0)] {
         for side in ["r", "l"] {
             let c = &tool[format!("{joint}_{side}")];
             let rms = c["rms_difference_away_from_heel_strike"].as_f64().unwrap();

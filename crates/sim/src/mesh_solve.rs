@@ -21,16 +21,24 @@ use std::time::Instant;
 pub fn solution_file_of(guess: &str) -> Option<PathBuf> {
     let p = Path::new(guess);
     if p.is_dir() {
-        return Some(p.join("solution.bin"));
+        return predsim_export_of(guess).is_none().then(|| p.join("solution.bin"));
     }
     (p.extension().and_then(|e| e.to_str()) == Some("bin")).then(|| p.to_path_buf())
+}
+
+/// The PredSim solution export a guess names: a folder without solution.bin
+/// holding `kinematics_rad.csv` ([`predgait_formats::PredSimSolution`]).
+pub fn predsim_export_of(guess: &str) -> Option<PathBuf> {
+    let p = Path::new(guess);
+    (p.is_dir() && !p.join("solution.bin").exists() && p.join("kinematics_rad.csv").is_file()).then(|| p.to_path_buf())
 }
 
 /// The guess a `--guess` value names: "quasi-random", an earlier solution
 /// (its variables and multipliers are read when the problem is built), or a
 /// motion file (.mot/.sto).
 pub fn load_guess(guess: &str) -> Result<Guess, SimError> {
-    if guess == "quasi-random" {
+    if guess == "quasi-random" || predsim_export_of(guess).is_some() {
+        // A PredSim export replaces the guess once the problem is built.
         Ok(Guess::QuasiRandom)
     } else if let Some(file) = solution_file_of(guess) {
         // Its contents are read against the problem when it is built.
@@ -71,6 +79,23 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
         }
         None => None,
     };
+    // PredSim's solution: every state and control, rebuilt at the
+    // collocation points (predgait_ocp::evaluate::collocation_vector).
+    if let Some(dir) = predsim_export_of(job.guess) {
+        let sol = predgait_formats::PredSimSolution::read(&dir)?;
+        if sol.summary.mesh_times_of_one_cycle != s.mesh_intervals {
+            return Err(SimError::Problem(format!(
+                "--guess {}: PredSim's solution has {} mesh points; the problem has {} mesh intervals (--mesh)",
+                dir.display(),
+                sol.summary.mesh_times_of_one_cycle,
+                s.mesh_intervals
+            )));
+        }
+        let tr = crate::evaluate::predsim_trajectory(&sol, &nlp.dynamics.model, nlp.layout.na)?;
+        nlp.guess = predgait_ocp::evaluate::collocation_vector(&nlp, &tr)
+            .map_err(|e| SimError::Problem(format!("--guess {}: {e}", dir.display())))?;
+        note(&format!("guess: PredSim's solution in {}, every state and control", dir.display()));
+    }
     if ip.exact_hessian {
         nlp.enable_exact_hessian().map_err(|e| SimError::Problem(format!("ipopt.hessian = \"exact\": {e}")))?;
     }
@@ -231,7 +256,25 @@ impl SolveWatch {
 
 #[cfg(test)]
 mod tests {
-    use super::SolveWatch;
+    use super::{predsim_export_of, solution_file_of, SolveWatch};
+
+    #[test]
+    fn a_folder_guess_is_an_earlier_solution_or_a_predsim_export() {
+        let dir = std::env::temp_dir().join(format!("predgait-guess-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let g = dir.to_str().unwrap();
+        // An empty folder: a predgait output folder whose solution.bin is missing.
+        assert_eq!(solution_file_of(g), Some(dir.join("solution.bin")));
+        assert_eq!(predsim_export_of(g), None);
+        std::fs::write(dir.join("kinematics_rad.csv"), "time\n0\n").unwrap();
+        assert_eq!(predsim_export_of(g), Some(dir.clone()));
+        assert_eq!(solution_file_of(g), None);
+        // predgait's own solution wins.
+        std::fs::write(dir.join("solution.bin"), "").unwrap();
+        assert_eq!(predsim_export_of(g), None);
+        assert_eq!(solution_file_of(g), Some(dir.join("solution.bin")));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn stops_a_diverging_or_overlong_solve() {

@@ -121,7 +121,8 @@ class Result:
         return f"<predgait.Result {s['status']!r}, objective {s['objective']}, in {self.out}>"
 
 
-def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=None, out=None, force=False, progress=None, cycles=None):
+def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=None, out=None, force=False, progress=None, cycles=None,
+             personalization=None, variant=None, jobs=None):
     """Solve the predictive simulation (`predgait simulate`, in this process).
 
     model: a Model or a path; config: a SIM.toml; speed (m/s), mesh
@@ -131,22 +132,26 @@ def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=N
     folder when None, its trajectories read before it is removed);
     progress: a callable receiving each progress line (None: quiet);
     cycles: gait cycles written into the OpenSim files (default the
-    config's output_cycles, 1).
+    config's output_cycles, 1); personalization, variant: a
+    personalization.json of `personalize` and one of its models (GEN, W,
+    C, G, WC, WG, CG, WCG), together; jobs: guesses solved at a time
+    (in this process they take turns: IPOPT's MUMPS is not re-entrant).
     Returns a Result; a run that ends without converging is a Result with
     summary["converged"] False.
     """
     path = model.path if isinstance(model, Model) else os.fspath(model)
+    personalization = os.fspath(personalization) if personalization is not None else None
     guesses = [os.fspath(g) for g in guesses] if guesses is not None else None
     config = os.fspath(config) if config is not None else None
     if out is None:
         with tempfile.TemporaryDirectory(prefix="predgait-") as tmp:
             target = os.path.join(tmp, "out")
-            summary = json.loads(_native.simulate(path, target, config, speed, guesses, mesh, max_iter, force, progress, cycles))
+            summary = json.loads(_native.simulate(path, target, config, speed, guesses, mesh, max_iter, force, progress, cycles, personalization, variant, jobs))
             result = Result(summary, target)
             result.out = None
             return result
     out = os.fspath(out)
-    summary = json.loads(_native.simulate(path, out, config, speed, guesses, mesh, max_iter, force, progress, cycles))
+    summary = json.loads(_native.simulate(path, out, config, speed, guesses, mesh, max_iter, force, progress, cycles, personalization, variant, jobs))
     return Result(summary, out)
 
 

@@ -120,6 +120,15 @@ def test_personalize_writes_the_eight_models(tmp_path):
     names = sorted(os.path.basename(f) for f in r["files"] if f.endswith(".osim"))
     assert names == sorted(f"FIX_{v}.osim" for v in ["GEN", "W", "C", "G", "WC", "WG", "CG", "WCG"])
     assert (tmp_path / "out" / "personalization.json").is_file()
+    # A variant simulated with its personalization (as --personalization/--variant).
+    w = tmp_path / "out" / "FIX_W.osim"
+    p = tmp_path / "out" / "personalization.json"
+    res = predgait.simulate(w, mesh=4, max_iter=0, personalization=p, variant="W", out=tmp_path / "sim")
+    assert res.summary["converged"] is False and res.summary["iterations"] == 0
+    with pytest.raises(predgait.PredgaitError, match="together"):
+        predgait.simulate(w, mesh=4, max_iter=0, variant="W", out=tmp_path / "sim2")
+    with pytest.raises(predgait.PredgaitError, match="XYZ"):
+        predgait.simulate(w, mesh=4, max_iter=0, personalization=p, variant="XYZ", out=tmp_path / "sim3")
     with pytest.raises(predgait.PredgaitError, match="participant.toml"):
         bad = tmp_path / "bad" / "participant.toml"
         bad.parent.mkdir()

@@ -91,7 +91,7 @@ impl Progress for PyProgress {
 /// gait cycles in the OpenSim files (SIM.toml's `output_cycles`). Returns
 /// summary.json's text. The GIL is released while IPOPT runs.
 #[pyfunction]
-#[pyo3(signature = (model, out, config=None, speed=None, guesses=None, mesh=None, max_iter=None, force=false, progress=None, cycles=None))]
+#[pyo3(signature = (model, out, config=None, speed=None, guesses=None, mesh=None, max_iter=None, force=false, progress=None, cycles=None, personalization=None, variant=None, jobs=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -105,6 +105,9 @@ fn simulate(
     force: bool,
     progress: Option<Py<PyAny>>,
     cycles: Option<usize>,
+    personalization: Option<&str>,
+    variant: Option<&str>,
+    jobs: Option<usize>,
 ) -> PyResult<String> {
     let (mut settings, mut solve) = match config {
         Some(c) => predgait_sim::config::read_config(Path::new(c)).map_err(err)?,
@@ -135,19 +138,24 @@ fn simulate(
         }
         settings.output_cycles = n;
     }
-    let guesses = guesses.unwrap_or_else(|| vec!["quasi-random".into()]);
-    let quiet = progress.is_none();
-    let sim = Simulation {
-        model: PathBuf::from(model),
-        settings,
-        solve,
-        guesses,
-        out: PathBuf::from(out),
-        jobs: 1,
-        personalization: None,
-        quiet,
-        force,
+    // A personalized variant, as `--personalization FILE --variant V`.
+    let personalization = match (personalization, variant) {
+        (Some(file), Some(v)) => {
+            predgait_sim::personalization::apply_personalization(Path::new(file), v, &mut settings).map_err(err)?;
+            Some(predgait_sim::personalization::PersonalizationChoice { file: PathBuf::from(file), variant: v.to_string() })
+        }
+        (None, None) => None,
+        _ => return Err(err("personalization and variant go together")),
     };
+    let guesses = guesses.unwrap_or_else(|| vec!["quasi-random".into()]);
+    let jobs = match jobs {
+        Some(0) => return Err(err("jobs: expected an integer ≥ 1, found 0")),
+        Some(j) => j,
+        None => 1,
+    };
+    let quiet = progress.is_none();
+    let sim =
+        Simulation { model: PathBuf::from(model), settings, solve, guesses, out: PathBuf::from(out), jobs, personalization, quiet, force };
     let progress = PyProgress { callback: progress };
     let summary = py.allow_threads(|| sim.run(&InProcess, &progress)).map_err(err)?;
     serde_json::to_string(&summary).map_err(err)

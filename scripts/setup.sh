@@ -7,7 +7,7 @@
 #                             a Python virtual environment with pip, and the registry models
 #                             (scripts/fetch-models.sh) in models/registry/.
 #   scripts/setup.sh --tests  also what the tests (scripts/test.sh) need: slurm-wlm, munge and
-#                             chromium from Debian, OpenSim 4.6's Python package and pytest in the
+#                             chromium from Debian, OpenSim 4.6's Python package, pytest and pandas in the
 #                             venv.
 #
 # The venv lives at ${PREDGAIT_VENV:-<project>/.venv} (ignored by git): pip never touches the
@@ -74,6 +74,8 @@ if ((tests)); then
   "$py" -c "import opensim" >/dev/null 2>&1 || "${pip[@]}" install opensim==4.6
   # pytest for the Python package's tests (python/tests; scripts/test.sh builds the package).
   "$py" -c "import pytest" >/dev/null 2>&1 || "${pip[@]}" install pytest
+  # pandas for Result.to_pandas's test (optional for users).
+  "$py" -c "import pandas" >/dev/null 2>&1 || "${pip[@]}" install pandas
 fi
 "$root/scripts/fetch-models.sh"
 

@@ -187,6 +187,12 @@ pub struct WeightsSection {
     pub actuator_excitation: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub slack: Option<f64>,
+    /// Subject scale factor s₁ on the metabolic term (seed eq. 2–3; default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub s1: Option<f64>,
+    /// Subject scale factor s₄ on the passive-torque term (seed eq. 2–3; default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub s4: Option<f64>,
 }
 
 /// IPOPT's Hessian of the Lagrangian: predgait's exact one or IPOPT's

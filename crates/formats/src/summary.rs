@@ -55,6 +55,13 @@ pub struct Summary {
     /// The factor on the objective handed to IPOPT.
     #[serde(default = "one")]
     pub objective_scaling: f64,
+    /// The subject scale factors of the cost (seed eq. 2–3): s₁ on the
+    /// metabolic term, s₄ on the passive-torque term; 1 for the generic
+    /// model and in summaries written before they were reported.
+    #[serde(default = "one")]
+    pub s1: f64,
+    #[serde(default = "one")]
+    pub s4: f64,
     /// Not converged: where the Lagrangian's gradient is largest.
     #[serde(default)]
     pub largest_dual_residuals: Vec<DualResidual>,
@@ -181,6 +188,8 @@ mod tests {
             n_constraints: 90,
             guess: "quasi-random".into(),
             objective_scaling: 1.0,
+            s1: 1.0,
+            s4: 1.0,
             largest_dual_residuals: Vec::new(),
             mesh_continuation: Vec::new(),
             total_solve_seconds: None,
@@ -219,6 +228,15 @@ mod tests {
         });
         let back: Summary = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
         assert_eq!(back, s);
+    }
+
+    #[test]
+    fn a_summary_written_before_the_scale_factors_reads_them_as_one() {
+        let mut v = serde_json::to_value(summary(true, 2.0)).unwrap();
+        let o = v.as_object_mut().unwrap();
+        assert_eq!((o.remove("s1"), o.remove("s4")), (Some(1.0.into()), Some(1.0.into())));
+        let back: Summary = serde_json::from_value(v).unwrap();
+        assert_eq!((back.s1, back.s4), (1.0, 1.0));
     }
 
     #[test]

@@ -58,7 +58,7 @@ impl Personalization {
                 target: c.target.clone(),
             })
             .collect();
-        PersonalizationFile { models, changes }
+        PersonalizationFile { models, changes, cost_scale_factors: Some(self.cost_scale_factors) }
     }
 
     /// The readable table: notes, contracture fits, then every change.

@@ -22,9 +22,10 @@ use crate::exam::{canonical, read_exam, recorded_fields, ClinicalExam};
 use crate::names::split_side;
 use crate::osim_edit::OsimText;
 use crate::participant::Participant;
-use crate::scaling::{scale_lengths, scale_to_mass};
+use crate::scaling::{cost_scale_factors, scale_lengths, scale_to_mass};
 use crate::torque::ParamSet;
 use crate::weakness::{seed_muscle_groups, weakness_factors, MuscleGroup, Weakness};
+use predgait_formats::personalization::CostScaleFactors;
 use predgait_model::Model;
 use std::collections::BTreeSet;
 
@@ -86,6 +87,8 @@ pub struct Personalization {
     /// Problems worth a look that do not stop the personalization (unknown exam fields); they
     /// head the notes of `changes.md`.
     pub warnings: Vec<String>,
+    /// The cost's subject scale factors s₁, s₄ (eq. 2–3), the same for every variant.
+    pub cost_scale_factors: CostScaleFactors,
 }
 
 /// Every exam field predgait knows (canonical names, both sides): those the weakness groups of
@@ -157,6 +160,8 @@ pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization
     let src = load(&src_text)?;
     let mut gen_text = src_text.clone();
     let mut changes = Vec::new();
+    let (scale_factors, note) = cost_scale_factors(part, &src)?;
+    notes.push(note);
     if let (Some(h), Some(h0)) = (part.height, part.model_height) {
         let s = h / h0;
         if (s - 1.0).abs() > 1e-9 {
@@ -339,5 +344,6 @@ pub fn personalize(part: &Participant, opts: &Options) -> Result<Personalization
         changes,
         notes,
         warnings,
+        cost_scale_factors: scale_factors,
     })
 }

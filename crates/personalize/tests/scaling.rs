@@ -103,8 +103,20 @@ fn height_and_mass_scaling_through_the_pipeline_and_opensim() {
     for (a, b) in src.bodies.iter().zip(&pz.gen.bodies).skip(1) {
         assert!((b.inertia[0][0] / a.inertia[0][0] - r * s * s).abs() < 1e-14, "{}", a.name);
     }
+    // The cost's subject scale factors (eq. 2–3) against the ratios.
+    let c = pz.cost_scale_factors;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b.abs();
+    assert!(close(c.s1, 1.0 / (r * s * s)) && close(c.s4, (1.0 / (r * s)).powi(2)), "{c:?}");
+    assert_eq!((c.subject_mass, c.subject_height, c.generic_mass, c.generic_height), (30.0, 1.3, src.mass(), 1.7));
+    println!("DHondt ({:.3} kg, 1.7 m) to 30 kg, 1.3 m: s1 = {:.6}, s4 = {:.6}", src.mass(), c.s1, c.s4);
     let out = dir.join("out");
     pz.write(&out).unwrap();
+    let written = predgait_formats::personalization::PersonalizationFile::read(&out.join("personalization.json")).unwrap();
+    // serde_json reads decimals back to within an ulp.
+    let w = written.cost_scale_factors.expect("personalization.json has cost_scale_factors");
+    for (a, b) in [(w.s1, c.s1), (w.s4, c.s4), (w.generic_mass, c.generic_mass), (w.subject_height, c.subject_height)] {
+        assert!((a - b).abs() <= 1e-15 * b, "{w:?} against {c:?}");
+    }
     let have = std::process::Command::new("python3").args(["-c", "import opensim"]).output().map(|o| o.status.success()).unwrap_or(false);
     if !have {
         println!("SKIP OpenSim part: python3 with the opensim module unavailable");
@@ -120,4 +132,54 @@ fn height_and_mass_scaling_through_the_pipeline_and_opensim() {
     println!("{text}{}", String::from_utf8_lossy(&o.stderr));
     assert!(o.status.success() && text.trim_end().ends_with("OK"));
     assert!(text.contains("max relative difference"));
+}
+
+/// The text of a TransformAxis's function value (`joint`/`axis`, function
+/// tag, property), read from the .osim text.
+fn axis_value(text: &str, joint: &str, axis: &str, function: &str, prop: &str) -> Vec<f64> {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let j = doc.descendants().find(|n| n.tag_name().name() == "CustomJoint" && n.attribute("name") == Some(joint)).unwrap();
+    let a = j.descendants().find(|n| n.tag_name().name() == "TransformAxis" && n.attribute("name") == Some(axis)).unwrap();
+    let f = a.descendants().find(|n| n.tag_name().name() == function).unwrap_or_else(|| panic!("{joint}/{axis}: no {function}"));
+    let v = f.descendants().find(|n| n.tag_name().name() == prop).unwrap();
+    v.text().unwrap().split_whitespace().map(|w| w.parse().unwrap()).collect()
+}
+
+/// DHondt_et_al_2024_3seg (the seed's generic model, 62 kg) scaled to a
+/// child of 31 kg and 1.40 m (model height 1.70 m): the free root's own
+/// translations (pelvis_tx/ty/tz, LinearFunction 1 0) stay the identity, as
+/// OpenSim's Scale Tool leaves them; constant joint offsets (the hips'
+/// MultiplierFunction scales, the MTP joints' Constants) scale by s; the
+/// scaled model loads and builds a problem.
+#[test]
+fn scaled_dhondt_keeps_its_root_translations_and_builds_a_problem() {
+    let rel = "../shared/models/predsim/DHondt_et_al_2024_3seg.osim";
+    let path = root().join(rel);
+    if !path.exists() {
+        println!("SKIP scaled_dhondt_keeps_its_root_translations_and_builds_a_problem ({rel}): absent");
+        return;
+    }
+    let s = 1.40 / 1.70;
+    let src = OsimText::read(&path).unwrap();
+    let mut t = src.clone();
+    scale_lengths(&mut t, s).unwrap();
+    scaling::scale_to_mass(&mut t, &model_of(&src), 31.0).unwrap();
+    let (before, after) = (src.text.clone(), t.render());
+    for axis in ["translation1", "translation2", "translation3"] {
+        assert_eq!(axis_value(&after, "ground_pelvis", axis, "LinearFunction", "coefficients"), vec![1.0, 0.0], "{axis}");
+        for (joint, function, prop) in
+            [("hip_r", "MultiplierFunction", "scale"), ("mtp_l", "Constant", "value"), ("back", "MultiplierFunction", "scale")]
+        {
+            let (a, b) = (axis_value(&before, joint, axis, function, prop), axis_value(&after, joint, axis, function, prop));
+            assert!(a.iter().zip(&b).all(|(a, b)| (b - s * a).abs() <= 1e-15 * a.abs().max(1.0)), "{joint}/{axis}: {a:?} -> {b:?}");
+        }
+    }
+    let model = model_of(&t);
+    assert!((model.mass() - 31.0).abs() < 1e-9, "mass {}", model.mass());
+    let tx = model.coordinates.iter().find(|c| c.name == "pelvis_tx").unwrap();
+    assert_eq!(tx.motion_type, predgait_osim::MotionType::Translational);
+    let settings = predgait_ocp::setup::SimulationSettings { mesh_intervals: 3, speed: 1.0, ..Default::default() };
+    let nlp = predgait_ocp::setup::build(model, &settings).unwrap();
+    assert!(nlp.guess.iter().all(|v| v.is_finite()));
+    println!("scaled DHondt (s = {s:.6}, 31 kg): problem of {} variables on 3 intervals", nlp.guess.len());
 }

@@ -278,6 +278,12 @@ fn resolve_weights(t: &WeightsSection, c: &Check, s: &mut SimulationSettings) ->
     weight(t.passive_torque, &mut w.passive_torque, "passive_torque")?;
     weight(t.actuator_excitation, &mut w.actuator_excitation, "actuator_excitation")?;
     weight(t.slack, &mut w.slack, "slack")?;
+    // The subject scale factors of eq. 2–3 multiply a term: 0 would drop it.
+    for (v, target, k) in [(t.s1, &mut w.s1, "s1"), (t.s4, &mut w.s4, "s4")] {
+        if let Some(v) = v {
+            *target = c.positive(v, &format!("weights.{k}"))?;
+        }
+    }
     if let Some(p) = t.metabolic_exponent {
         c.require(p >= 1, "weights.metabolic_exponent", format!("expected an integer ≥ 1, found {p}"))?;
         w.metabolic_exponent = p;
@@ -536,6 +542,8 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         passive_torque: Some(w.passive_torque),
         actuator_excitation: Some(w.actuator_excitation),
         slack: Some(w.slack),
+        s1: Some(w.s1),
+        s4: Some(w.s4),
     };
     let hessian = |exact: bool| if exact { Hessian::Exact } else { Hessian::LimitedMemory };
     let ipopt = IpoptSection {
@@ -695,6 +703,8 @@ mod tests {
             ("[contact]\nstiffness = -1.0\n", "contact.stiffness"),
             ("[contact]\nstatic_friction = -0.8\n", "contact.static_friction"),
             ("[weights]\nmetabolic = -500.0\n", "weights.metabolic"),
+            ("[weights]\ns1 = 0.0\n", "weights.s1"),
+            ("[weights]\ns4 = -2.0\n", "weights.s4"),
             ("[ipopt]\ntol = 0.0\n", "ipopt.tol"),
             ("[ipopt]\nmax_iter = -3\n", "ipopt.max_iter"),
             (

@@ -187,6 +187,8 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
         n_constraints: nlp.n_constraints(),
         guess: job.guess.to_string(),
         objective_scaling,
+        s1: s.weights.s1,
+        s4: s.weights.s4,
         largest_dual_residuals: residuals.into_iter().map(|(variable, residual)| DualResidual { variable, residual }).collect(),
         mesh_continuation: Vec::new(),
         total_solve_seconds: None,

@@ -15,7 +15,8 @@ pub struct PersonalizationChoice {
 }
 
 /// Apply `variant`'s muscle parameters (active-force scale, F_max, l_opt,
-/// l_s^T) and limit-torque onsets from `path` to `s`.
+/// l_s^T), limit-torque onsets and the file's cost scale factors s₁, s₄
+/// from `path` to `s`.
 pub fn apply_personalization(path: &Path, variant: &str, s: &mut SimulationSettings) -> Result<(), FormatError> {
     let file = path.display().to_string();
     let p = PersonalizationFile::read(path)?;
@@ -28,6 +29,12 @@ pub fn apply_personalization(path: &Path, variant: &str, s: &mut SimulationSetti
             optimal_fiber_length: mu.optimal_fiber_length,
             tendon_slack_length: mu.tendon_slack_length,
         });
+    }
+    // The cost's subject scale factors (seed eq. 2–3), common to all
+    // variants; they replace those of SIM.toml's [weights].
+    if let Some(c) = &p.cost_scale_factors {
+        s.weights.s1 = c.s1;
+        s.weights.s4 = c.s4;
     }
     for (name, c) in &m.coordinates {
         s.limit_torque_onsets.push(LimitTorqueOnsets {

@@ -183,3 +183,64 @@ fn scaled_dhondt_keeps_its_root_translations_and_builds_a_problem() {
     assert!(nlp.guess.iter().all(|v| v.is_finite()));
     println!("scaled DHondt (s = {s:.6}, 31 kg): problem of {} variables on 3 intervals", nlp.guess.len());
 }
+
+/// The scaled DHondt against OpenSim 4.6's own scaling of it
+/// (`Model::scale`, the Scale Tool's step, uniform factor s on every body):
+/// every body origin in ground agrees at postures with the root translated,
+/// so the free root's translations, the constant joint offsets and the
+/// coordinate-driven translations are scaled alike. Needs python3 with the
+/// opensim module (scripts/setup.sh --tests).
+#[test]
+fn scaled_dhondt_equals_opensims_scaling() {
+    let rel = "../shared/models/predsim/DHondt_et_al_2024_3seg.osim";
+    let path = root().join(rel);
+    if !path.exists() {
+        println!("SKIP scaled_dhondt_equals_opensims_scaling ({rel}): absent");
+        return;
+    }
+    let have = std::process::Command::new("python3").args(["-c", "import opensim"]).output().map(|o| o.status.success()).unwrap_or(false);
+    if !have {
+        println!("SKIP scaled_dhondt_equals_opensims_scaling: python3 with the opensim module unavailable");
+        return;
+    }
+    let s = 1.40 / 1.70;
+    let dir = std::env::temp_dir().join(format!("predgait-scale-opensim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let theirs = dir.join("opensim_scaled.osim");
+    let script = format!(
+        "import opensim as osim\nm = osim.Model(r'{}')\nst = m.initSystem()\nss = osim.ScaleSet()\n\
+         for i in range(m.getBodySet().getSize()):\n    sc = osim.Scale()\n    sc.setSegmentName(m.getBodySet().get(i).getName())\n    \
+         sc.setScaleFactors(osim.Vec3({s}, {s}, {s}))\n    sc.setApply(True)\n    ss.cloneAndAppend(sc)\n\
+         m.scale(st, ss, True, 31.0)\nm.printToXML(r'{}')\n",
+        path.display(),
+        theirs.display()
+    );
+    let o = std::process::Command::new("python3").args(["-c", &script]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut t = OsimText::read(&path).unwrap();
+    scale_lengths(&mut t, s).unwrap();
+    let ours = model_of(&t);
+    let opensim = predgait_model::load_model(&theirs).unwrap();
+    let mut worst: f64 = 0.0;
+    for frac in [0.2, 0.5, 0.8] {
+        let mut q = posture(&ours, frac);
+        for (k, c) in ours.coordinates.iter().enumerate() {
+            if c.motion_type == predgait_osim::MotionType::Translational {
+                q[k] = 0.3 * frac + 0.1;
+            }
+        }
+        let mut ka = predgait_model::kinematics::KinematicsData::<f64>::new(&ours);
+        let mut kb = predgait_model::kinematics::KinematicsData::<f64>::new(&opensim);
+        predgait_model::kinematics::forward_kinematics(&ours, &q, &[], &[], predgait_model::kinematics::Stage::Position, &mut ka);
+        predgait_model::kinematics::forward_kinematics(&opensim, &q, &[], &[], predgait_model::kinematics::Stage::Position, &mut kb);
+        for (b, (xa, xb)) in ka.x_ground.iter().zip(&kb.x_ground).enumerate().skip(1) {
+            let (pa, pb) =
+                (xa.apply(&predgait_model::math::Vec3::from_f64([0.0; 3])), xb.apply(&predgait_model::math::Vec3::from_f64([0.0; 3])));
+            let d = (pa.x() - pb.x()).abs().max((pa.y() - pb.y()).abs()).max((pa.z() - pb.z()).abs());
+            assert!(d < 1e-12, "{}: {d:e} m", ours.bodies[b].name);
+            worst = worst.max(d);
+        }
+    }
+    println!("scaled DHondt (s = {s:.6}) against OpenSim's Model::scale: body origins within {worst:.2e} m");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

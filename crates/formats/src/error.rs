@@ -25,3 +25,19 @@ impl FormatError {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// Numbers read back exactly as written (serde_json's `float_roundtrip`):
+    /// a personalization that repeats a model's parameters must give the
+    /// same problem, not one a unit in the last place away (which sent a
+    /// quasi-random BCN_CP1 solve on another, diverging path).
+    #[test]
+    fn json_numbers_round_trip_exactly() {
+        for text in ["0.09189186889371113", "776.0918804003517", "0.3282611017627205", "1e-300", "2.2250738585072014e-308"] {
+            let v: f64 = super::FormatError::from_json(text, "x.json").unwrap();
+            assert_eq!(v, text.parse::<f64>().unwrap(), "{text}");
+            assert_eq!(serde_json::to_string(&v).unwrap().parse::<f64>().unwrap(), v);
+        }
+    }
+}

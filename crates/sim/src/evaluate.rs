@@ -74,7 +74,7 @@ pub fn evaluate_trajectory(model: &Path, settings: &SimulationSettings, source: 
             let mut nlp = build(model, &s)?;
             let tr = predsim_trajectory(sol, &nlp.dynamics.model, nlp.layout.na)?;
             let evaluation = evaluate(&mut nlp, &tr).map_err(SimError::Problem)?;
-            let predsim = compare_with_predsim(&nlp, &evaluation, sol)?;
+            let predsim = compare_with_predsim(&nlp, &evaluation, sol, &tr)?;
             Ok(EvaluationReport {
                 trajectory: sol.dir.display().to_string(),
                 collocation_points:
@@ -192,8 +192,14 @@ fn term(name: &str, predgait: f64, predsim: f64) -> TermComparison {
     TermComparison { term: name.into(), predgait, predsim, relative_difference: (predgait - predsim) / predsim }
 }
 
-/// Compare `ev` (predgait at `sol`'s trajectory) with `sol`'s own figures.
-pub fn compare_with_predsim(nlp: &GaitNlp, ev: &Evaluation, sol: &PredSimSolution) -> Result<PredSimComparison, SimError> {
+/// Compare `ev` (predgait at `sol`'s trajectory `tr`, [`predsim_trajectory`])
+/// with `sol`'s own figures.
+pub fn compare_with_predsim(
+    nlp: &GaitNlp,
+    ev: &Evaluation,
+    sol: &PredSimSolution,
+    tr: &MeshTrajectory,
+) -> Result<PredSimComparison, SimError> {
     let model = &nlp.dynamics.model;
     let theirs = &sol.summary.objective_terms_absolute;
     let mut cost_terms = Vec::new();
@@ -250,7 +256,6 @@ pub fn compare_with_predsim(nlp: &GaitNlp, ev: &Evaluation, sol: &PredSimSolutio
     // The geometry: predgait's surrogate and the exact path (the reference
     // both surrogates approximate) against PredSim's polynomials.
     if sol.tables.contains_key("muscles_lMT") {
-        let tr = predsim_trajectory(sol, model, nlp.layout.na)?;
         let exact: Vec<_> = (0..tr.q.len()).map(|k| predgait_model::path::muscle_geometry(model, &tr.q[k], &tr.qd[k])).collect();
         let mut columns = Vec::new();
         let mut speeds = Vec::new();

@@ -112,6 +112,10 @@ fn outcome_text(o: &Outcome) -> String {
             objective.map_or("–".into(), |x| format!("{x:.6}"))
         ),
         Outcome::Failed(e) => format!("FAILED: {e}"),
+        Outcome::SameModel { same_as, solve } => match solve {
+            Some(id) => format!("same model as {same_as}: not solved again ({id} stands for it)"),
+            None => format!("same model as {same_as}: not solved ({same_as}'s other solves stand for it)"),
+        },
     }
 }
 
@@ -148,6 +152,7 @@ fn run_cmd(args: &RunArgs) -> Result<CliOutcome, String> {
     let progress = |e: Event| match e {
         Event::Started { spec, index, total } => eprintln!("[{}/{total}] {} started", index + 1, spec.id()),
         Event::Running { spec, last_line, seconds } => eprintln!("      {} running {seconds:.0} s: {last_line}", spec.id()),
+        Event::SameModel { participant, alias } => eprintln!("{participant} {}: solved once for both", alias.describe()),
         Event::Finished { spec, index, total, outcome } => {
             if *outcome != Outcome::Skipped {
                 eprintln!("[{}/{total}] {} {}", index + 1, spec.id(), outcome_text(outcome));
@@ -155,7 +160,10 @@ fn run_cmd(args: &RunArgs) -> Result<CliOutcome, String> {
         }
     };
     let t = runner::run_local(&study, &exec, workers, &progress)?;
-    eprintln!("{} solved, {} already finished, {} failed", t.solved, t.skipped, t.failed);
+    eprintln!(
+        "{} solved, {} already finished, {} failed, {} planned solves were the same model as another's",
+        t.solved, t.skipped, t.failed, t.same_model
+    );
     let outcome = collect(&study)?;
     if t.failed > 0 {
         return Err(format!("{} solves failed (see {}/failed/); re-run to retry them", t.failed, study.out.display()));
@@ -172,23 +180,36 @@ fn status_cmd(args: &StatusArgs) -> Result<(), String> {
             .enumerate()
             .map(|(i, s)| {
                 serde_json::json!({"task": i, "solve": s.spec.id(), "participant": s.spec.participant, "model": s.spec.model,
-                    "guess": s.spec.guess, "state": s.state, "converged": s.converged, "objective": s.objective, "note": s.note})
+                    "guess": s.spec.guess, "state": s.state, "converged": s.converged, "objective": s.objective, "note": s.note,
+                    "same_model_as": s.same.as_ref().map(|a| &a.same_as), "same_model_reason": s.same.as_ref().map(|a| &a.reason),
+                    "solved_as": s.solve.as_ref().filter(|_| s.same.is_some()).map(|r| r.id())})
             })
             .collect();
         println!("{}", serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?);
         return Ok(());
     }
-    let count = |w: &str| st.iter().filter(|s| s.state == w).count();
-    let conv = st.iter().filter(|s| s.converged == Some(true)).count();
+    // The counts are of the solves run; an alias's row shows the solve standing for it.
+    let own: Vec<_> = st.iter().filter(|s| s.same.is_none()).collect();
+    let count = |w: &str| own.iter().filter(|s| s.state == w).count();
+    let conv = own.iter().filter(|s| s.converged == Some(true)).count();
+    let aliases = st.len() - own.len();
     println!(
-        "study {}: {} of {} solves finished ({conv} converged), {} failed, {} pending — {}",
+        "study {}: {} of {} solves finished ({conv} converged), {} failed, {} pending{} — {}",
         study.name,
         count("finished"),
-        st.len(),
+        own.len(),
         count("failed"),
         count("pending"),
+        if aliases > 0 { format!("; {aliases} more are the same model as another's") } else { String::new() },
         study.out.display()
     );
+    let mut seen = Vec::new();
+    for a in st.iter().filter_map(|s| s.same.as_ref().map(|a| (&s.spec.participant, a))) {
+        if !seen.contains(&a) {
+            println!("{} {}", a.0, a.1.describe());
+            seen.push(a);
+        }
+    }
     for (i, s) in st.iter().enumerate() {
         let detail = match s.state {
             "finished" => format!(
@@ -198,6 +219,11 @@ fn status_cmd(args: &StatusArgs) -> Result<(), String> {
             ),
             "failed" => s.note.clone().unwrap_or_default().lines().next().unwrap_or("").to_string(),
             _ => String::new(),
+        };
+        let detail = match (&s.same, &s.solve) {
+            (Some(a), Some(r)) => format!("{detail} (same model as {}: {})", a.same_as, r.id()).trim_start().to_string(),
+            (Some(a), None) => format!("same model as {}: {}'s other solves stand for it", a.same_as, a.same_as),
+            _ => detail,
         };
         println!("{i:4}  {:<32} {:<9} {detail}", s.spec.id(), s.state);
     }

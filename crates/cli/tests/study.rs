@@ -185,6 +185,41 @@ fn gen_solution_guess_continues_the_other_models_from_gens_best() {
 }
 
 #[test]
+fn variants_that_are_the_same_model_are_solved_once_and_named() {
+    let Some(()) = python_or_skip("variants_that_are_the_same_model_are_solved_once_and_named") else { return };
+    let dir = scratch("same-models");
+    let study = write_study(&dir, 1, None);
+    let s = study.to_str().unwrap();
+    let log = dir.join("stand-in.log");
+    let env = [("STAND_IN_NO_GEO", "1"), ("STAND_IN_LOG", log.to_str().unwrap())];
+    let o = run(&["study", "run", s, "--workers", "2"], &env);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("P1 G: same model as GEN (no geometry model): solved once for both"), "{err}");
+    assert!(err.contains("8 solved, 0 already finished, 0 failed, 8 planned solves were the same model as another's"), "{err}");
+    // GEN, W, C, WC from two guesses each
+    let mut calls = logged_ids(&log);
+    calls.sort();
+    assert_eq!(calls.len(), 8, "{calls:?}");
+    assert!(calls.iter().all(|c| ["GEN", "W", "C", "WC"].contains(&c.split("__").nth(1).unwrap())), "{calls:?}");
+    let st = ok(&run(&["study", "status", s], &[]));
+    assert!(st.contains("8 of 8 solves finished (8 converged), 0 failed, 0 pending; 8 more are the same model as another's"), "{st}");
+    assert!(st.contains("P1 WCG: same model as WC (no geometry model)"), "{st}");
+    assert!(st.lines().any(|l| l.contains("P1__CG__g1") && l.contains("(same model as C: P1__C__g1)")), "{st}");
+    let json: Value = serde_json::from_str(&ok(&run(&["study", "status", s, "--json"], &[]))).unwrap();
+    let g0 = json.as_array().unwrap().iter().find(|x| x["solve"] == "P1__G__g0").unwrap();
+    assert_eq!(
+        (&g0["same_model_as"], &g0["solved_as"], &g0["state"]),
+        (&Value::from("GEN"), &Value::from("P1__GEN__g0"), &Value::from("finished"))
+    );
+    let a = analysis(&dir.join("out"));
+    let models = a["participants"][0]["models"].as_array().unwrap();
+    assert_eq!(models.len(), 8);
+    assert!(models.iter().all(|m| m["best"]["objective"].is_number()), "every variant has its solution");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn study_file_errors_name_file_and_key() {
     let dir = scratch("errors");
     let study = write_study(&dir, 1, None);

@@ -19,6 +19,7 @@ use crate::gait_cycle::{MeasuredGait, TrialEvents};
 use crate::predicted::{predicted_curves, Curves};
 use crate::store::{plan, Store};
 use crate::study_config::Study;
+use crate::variants::{variants, Alias, Variants};
 use crate::walking_speed::WalkingSpeed;
 use crate::{shapley, ttest_paired, EightModels, ShapleyResult, SpmInference};
 use serde_json::{json, Value};
@@ -37,6 +38,9 @@ pub struct BestSolve {
 #[derive(Debug, Clone)]
 pub struct ModelResult {
     pub model: String,
+    /// The variant is the same model as another ([`crate::variants`]): the counts, the solve kept
+    /// and the curves are that model's.
+    pub same: Option<Alias>,
     pub finished: usize,
     pub converged: usize,
     pub planned: usize,
@@ -125,9 +129,16 @@ pub struct StudyAnalysis {
     pub shapley: BTreeMap<&'static str, ShapleyResult>,
 }
 
-fn pick_best(study: &Study, store: &Store, participant: &str, model: &str) -> Result<ModelResult, String> {
-    let specs: Vec<_> = plan(study).into_iter().filter(|s| s.participant == participant && s.model == model).collect();
-    let mut r = ModelResult { model: model.into(), finished: 0, converged: 0, planned: specs.len(), best: None, note: None, curves: None };
+fn pick_best(study: &Study, store: &Store, variants: &Variants, participant: &str, model: &str) -> Result<ModelResult, String> {
+    // An alias's solves are its representative's.
+    let specs: Vec<_> = plan(study)
+        .into_iter()
+        .filter(|s| s.participant == participant && s.model == model)
+        .filter_map(|s| variants.solve_for(study, &s))
+        .collect();
+    let same = variants.alias(model).cloned();
+    let mut r =
+        ModelResult { model: model.into(), same, finished: 0, converged: 0, planned: specs.len(), best: None, note: None, curves: None };
     for s in &specs {
         let Some(rec) = store.record(s)? else { continue };
         r.finished += 1;
@@ -151,6 +162,10 @@ fn pick_best(study: &Study, store: &Store, participant: &str, model: &str) -> Re
         let n = format!("{} of {} solves finished", r.finished, r.planned);
         r.note = Some(r.note.map_or(n.clone(), |x| format!("{x}; {n}")));
     }
+    if let Some(a) = &r.same {
+        let n = format!("{}: {}'s solves", a.describe(), a.same_as);
+        r.note = Some(r.note.map_or(n.clone(), |x| format!("{n}; {x}")));
+    }
     Ok(r)
 }
 
@@ -162,9 +177,10 @@ fn plane_mean(metrics: &[Metric], model: &str, plane: Plane, f: impl Fn(&Metric)
 
 fn analyse_participant(study: &Study, store: &Store, p: &crate::participant::Participant) -> Result<ParticipantAnalysis, String> {
     let measured = p.measured.clone();
+    let variants = variants(study, store, &p.id)?;
     let mut models = Vec::new();
     for m in &study.models {
-        models.push(pick_best(study, store, &p.id, m)?);
+        models.push(pick_best(study, store, &variants, &p.id, m)?);
     }
     let mut metrics = Vec::new();
     for mr in &models {
@@ -243,8 +259,13 @@ fn spm_for(parts: &[ParticipantAnalysis], model: &str, dof: &Dof, alpha: f64, mi
     let n_pairs = a.len();
     let with_both =
         parts.iter().filter(|p| ["GEN", model].iter().all(|m| p.models.iter().any(|r| r.model == *m && r.curves.is_some()))).count();
+    // GEN itself for every participant: the differences are zero, there is nothing to test.
+    let same_as_gen =
+        parts.iter().all(|p| p.models.iter().any(|r| r.model == model && r.same.as_ref().is_some_and(|a| a.same_as == "GEN")));
     let result = if with_both == 0 {
         SpmOutcome::Failed(format!("no participant has solutions of both GEN and {model}"))
+    } else if same_as_gen {
+        SpmOutcome::Failed(format!("not tested: {model} is the same model as GEN for every participant (no difference to test)"))
     } else if n_participants < min_participants {
         SpmOutcome::Refused(format!(
             "not tested: {n_participants} participant{} ({n_pairs} pairs, legs pooled); SPM1D needs at least {min_participants} \
@@ -326,6 +347,7 @@ impl StudyAnalysis {
                     .map(|m| {
                         json!({
                             "model": m.model, "planned": m.planned, "finished": m.finished, "converged": m.converged,
+                            "same_model_as": m.same.as_ref().map(|a| &a.same_as), "same_model_reason": m.same.as_ref().map(|a| &a.reason),
                             "best": m.best.as_ref().map(|b| json!({"solve": b.solve, "guess": b.guess, "guess_label": b.guess_label, "objective": b.objective})),
                             "note": m.note,
                             "curves": m.curves.as_ref().map(|c| c.iter().map(|((d, s), v)| json!({"dof": d, "side": s.name(), "angles": v})).collect::<Vec<_>>()),

@@ -4,7 +4,8 @@
 //!   participant TOML), both read through `predgait-formats`;
 //! - execution: [`store`] (the result store, atomic per solve), [`executor`] (personalize / simulate
 //!   as subprocesses through their CLI contracts), [`runner`] (local workers, Slurm tasks, status),
-//!   [`slurm`] (sbatch job-array script);
+//!   [`variants`] (variants that are the same model, solved once), [`schedule`] (the order of a
+//!   local run's solves), [`slurm`] (sbatch job-array script);
 //! - measured and predicted gait: [`dofs`], [`gait_cycle`], [`gait_events`] (GRF),
 //!   [`marker_events`] (Zeni et al. 2008), [`walking_speed`], [`ik_check`], [`predicted`];
 //! - statistics: [`agreement`] (RMSD, Pearson r, median/IQR, MID), [`spm`] (SPM1D paired t-test with
@@ -29,6 +30,7 @@ pub mod predicted;
 pub mod report;
 pub mod rft;
 pub mod runner;
+pub mod schedule;
 pub mod shapley;
 pub mod slurm;
 pub mod special;
@@ -36,6 +38,7 @@ pub mod spm;
 pub mod store;
 pub mod study_config;
 pub mod svg;
+pub mod variants;
 pub mod walking_speed;
 
 pub use error::{Sample, StatsError};

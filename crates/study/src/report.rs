@@ -3,7 +3,7 @@
 //! Plots follow clinical convention: x = 0–100 % of the gait cycle from heel strike, y = joint angle
 //! in degrees with flexion, adduction, internal rotation and dorsiflexion positive.
 
-use crate::analysis::{ParticipantAnalysis, SpmOutcome, StudyAnalysis, OUTCOMES};
+use crate::analysis::{ModelResult, ParticipantAnalysis, SpmOutcome, StudyAnalysis, OUTCOMES};
 use crate::dofs::{dof, Side, DOFS};
 use crate::gait_cycle::CYCLE_NODES;
 use crate::svg::{bar_chart, esc, LinePlot};
@@ -66,7 +66,7 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
         let _ = write!(c, ",p{i}");
     }
     c.push('\n');
-    let mut sel = String::from("participant,model,planned,finished,converged,best_solve,best_guess,best_objective,note\n");
+    let mut sel = String::from("participant,model,planned,finished,converged,best_solve,best_guess,best_objective,note,same_model_as\n");
     let curve_row = |c: &mut String, p: &str, src: &str, d: &str, s: Side, stat: &str, v: &[f64]| {
         let _ = write!(c, "{p},{src},{d},{},{stat}", s.name());
         for x in v {
@@ -104,7 +104,7 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
             let b = mr.best.as_ref();
             let _ = writeln!(
                 sel,
-                "{},{},{},{},{},{},{},{},\"{}\"",
+                "{},{},{},{},{},{},{},{},\"{}\",{}",
                 p.id,
                 mr.model,
                 mr.planned,
@@ -113,7 +113,8 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
                 b.map(|b| b.solve.clone()).unwrap_or_default(),
                 b.map(|b| b.guess_label.clone()).unwrap_or_default(),
                 opt(b.map(|b| b.objective)),
-                mr.note.clone().unwrap_or_default().replace('"', "'")
+                mr.note.clone().unwrap_or_default().replace('"', "'"),
+                mr.same.as_ref().map(|a| a.same_as.clone()).unwrap_or_default()
             );
         }
         for (outc, s) in &p.shapley {
@@ -240,13 +241,34 @@ fn kinematics_plots(p: &ParticipantAnalysis) -> String {
             }
             for mr in &p.models {
                 if let Some(c) = mr.curves.as_ref().and_then(|c| c.get(&(d.key, side))) {
-                    plot.line(&x, c, model_color(&mr.model), false, if mr.model == "GEN" { 2.0 } else { 1.3 }, &mr.model);
+                    plot.line(&x, c, model_color(&mr.model), false, if mr.model == "GEN" { 2.0 } else { 1.3 }, &model_label(mr));
                 }
             }
             s += &plot.render();
         }
     }
     s + "</div>"
+}
+
+/// A model's name, with the model it is the same as: "G (= GEN)".
+fn model_label(m: &ModelResult) -> String {
+    match &m.same {
+        Some(a) => format!("{} (= {})", m.model, a.same_as),
+        None => m.model.clone(),
+    }
+}
+
+/// The participant's variants that are the same model as another, or nothing.
+fn same_models(p: &ParticipantAnalysis) -> String {
+    let same: Vec<String> = p.models.iter().filter_map(|m| m.same.as_ref()).map(|a| format!("<li>{}</li>", esc(&a.describe()))).collect();
+    if same.is_empty() {
+        return String::new();
+    }
+    format!(
+        "<h2>Variants that are the same model</h2><p id=\"same-models\">Identical model files and personalization: each was solved once, \
+         and its results stand under every name.</p><ul>{}</ul>",
+        same.concat()
+    )
 }
 
 fn metrics_table(a: &StudyAnalysis, p: &ParticipantAnalysis) -> String {
@@ -261,7 +283,8 @@ fn metrics_table(a: &StudyAnalysis, p: &ParticipantAnalysis) -> String {
     }
     s += "</tr>";
     for m in &a.models {
-        let _ = write!(s, "<tr><td class=\"l\">{m}</td>");
+        let label = p.models.iter().find(|r| r.model == *m).map_or(m.clone(), model_label);
+        let _ = write!(s, "<tr><td class=\"l\">{}</td>", esc(&label));
         for (d, side) in &cols {
             match p.metrics.iter().find(|x| x.model == *m && x.dof == *d && x.side == *side) {
                 Some(x) => {
@@ -285,7 +308,7 @@ fn selection_table(p: &ParticipantAnalysis) -> String {
         let _ = write!(
             s,
             "<tr><td class=\"l\">{}</td><td>{} / {}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td class=\"l note\">{}</td></tr>",
-            mr.model,
+            esc(&model_label(mr)),
             mr.finished,
             mr.planned,
             mr.converged,
@@ -338,6 +361,7 @@ fn participant_page(a: &StudyAnalysis, p: &ParticipantAnalysis) -> String {
     let mut b = format!("<p><a href=\"index.html\">study {}</a></p>", esc(&a.name));
     b += "<h2>Solutions kept</h2>";
     b += &selection_table(p);
+    b += &same_models(p);
     b += &measured_section(p);
     b += "<h2>Kinematics: predicted (lines) on measured mean ± SD (grey)</h2>";
     b += &kinematics_plots(p);
@@ -462,6 +486,10 @@ fn study_page(a: &StudyAnalysis) -> String {
             .collect();
         if !missing.is_empty() {
             let _ = write!(b, " <span class=\"note\">({})</span>", esc(&missing.join("; ")));
+        }
+        let same: Vec<String> = p.models.iter().filter_map(|m| m.same.as_ref()).map(|a| format!("{} = {}", a.model, a.same_as)).collect();
+        if !same.is_empty() {
+            let _ = write!(b, " — same models, solved once: {}", esc(&same.join(", ")));
         }
         b += "</li>";
     }

@@ -1,11 +1,14 @@
 //! Running a study's solves: personalization once per participant, then every planned solve that
-//! is not finished, by local parallel workers or one at a time as Slurm array tasks.
+//! is not finished — each distinct model once ([`crate::variants`]: a variant that is the same model
+//! as another is not solved, its representative's solves stand for it) — by local parallel workers
+//! in the order of [`crate::schedule`], or one at a time as Slurm array tasks.
 
 use crate::executor::Executor;
 use crate::store::{
     gen_solution, gen_solves, plan, simulate_args, FailureNote, RecordedSettings, SolveRecord, SolveSpec, Store, PERSONALIZED_MARK, RECORD,
 };
 use crate::study_config::{GuessSpec, Study};
+use crate::variants::{variants, Alias};
 use predgait_formats::Summary;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -24,6 +27,12 @@ pub enum Outcome {
     },
     /// The solver command failed or broke its output contract (retried on the next run).
     Failed(String),
+    /// Not solved: the variant is the same model as `same_as` ([`crate::variants`]), whose solve
+    /// `solve` (a solve id; `None` for an alias of GEN from gen-solution) stands for it.
+    SameModel {
+        same_as: String,
+        solve: Option<String>,
+    },
 }
 
 /// Progress events for a display.
@@ -45,6 +54,11 @@ pub enum Event<'a> {
         spec: &'a SolveSpec,
         last_line: String,
         seconds: f64,
+    },
+    /// Once per alias after personalization: its solves are another variant's.
+    SameModel {
+        participant: &'a str,
+        alias: &'a Alias,
     },
 }
 
@@ -191,6 +205,19 @@ pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpe
         Ok(Outcome::Failed(note.error))
     };
     let finished = store.record(s)?;
+    // Which variants are the same model is known once the participant is personalized.
+    if finished.is_none() {
+        if let Err(e) = ensure_personalized(study, store, exec, &s.participant) {
+            return fail(e);
+        }
+    }
+    let same = match variants(study, store, &s.participant) {
+        Ok(v) => v.alias(&s.model).map(|a| (a.same_as.clone(), v.solve_for(study, s).map(|r| r.id()))),
+        Err(e) => return fail(e),
+    };
+    if let Some((same_as, solve)) = same {
+        return Ok(Outcome::SameModel { same_as, solve });
+    }
     if study.guesses[s.guess] == GuessSpec::GenSolution && finished.is_none() {
         wait_for_gen(study, store, &s.participant)?;
         if let Err(e) = gen_solution(study, store, &s.participant) {
@@ -205,9 +232,6 @@ pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpe
         return Ok(Outcome::Skipped);
     }
     let t0 = Instant::now();
-    if let Err(e) = ensure_personalized(study, store, exec, &s.participant) {
-        return fail(e);
-    }
     let staged = store.stage(&s.id())?;
     let mut args = simulate_args(study, store, s)?;
     args.extend(["--out".into(), staged.display().to_string()]);
@@ -236,27 +260,59 @@ pub struct RunTotals {
     pub skipped: usize,
     pub solved: usize,
     pub failed: usize,
+    /// Planned solves of variants that are the same model as another, not solved themselves.
+    pub same_model: usize,
 }
 
-/// Run every unfinished solve with `workers` local threads (each solve is a subprocess).
+/// The plan's solves that are solved themselves, and how many it names for aliases: per participant
+/// the representative's solves only ([`crate::variants`]; a participant whose variants cannot be
+/// read keeps every solve, which then fails naming why).
+fn distinct_solves(study: &Study, store: &Store, specs: &[SolveSpec]) -> (Vec<SolveSpec>, usize) {
+    let mut keep = Vec::new();
+    let mut same = 0;
+    for p in &study.participants {
+        let v = variants(study, store, &p.id).unwrap_or_default();
+        for s in specs.iter().filter(|s| s.participant == p.id) {
+            if v.alias(&s.model).is_some() {
+                same += 1;
+            } else {
+                keep.push(s.clone());
+            }
+        }
+    }
+    (keep, same)
+}
+
+/// Run every unfinished solve with `workers` local threads (each solve is a subprocess), each
+/// distinct model once ([`crate::variants`]), in the order of [`crate::schedule`].
 pub fn run_local(study: &Study, exec: &dyn Executor, workers: usize, progress: &(dyn Fn(Event) + Sync)) -> Result<RunTotals, String> {
     let store = Store::open(&study.out)?;
-    let specs = plan(study);
-    let next = AtomicUsize::new(0);
+    let planned = plan(study);
     let totals = Mutex::new(RunTotals::default());
     let first_error: Mutex<Option<String>> = Mutex::new(None);
     // Personalize up front, one participant at a time, so workers never race on it.
     for p in &study.participants {
-        if let Err(e) = ensure_personalized(study, &store, exec, &p.id) {
-            progress(Event::Finished {
-                spec: &SolveSpec { participant: p.id.clone(), model: "(personalize)".into(), guess: 0 },
-                index: 0,
-                total: specs.len(),
-                outcome: &Outcome::Failed(e),
-            });
-        }
+        let outcome = match ensure_personalized(study, &store, exec, &p.id) {
+            Ok(_) => match variants(study, &store, &p.id) {
+                Ok(v) => {
+                    for alias in v.in_order(study) {
+                        progress(Event::SameModel { participant: &p.id, alias });
+                    }
+                    continue;
+                }
+                Err(e) => Outcome::Failed(e),
+            },
+            Err(e) => Outcome::Failed(e),
+        };
+        let spec = SolveSpec { participant: p.id.clone(), model: "(personalize)".into(), guess: 0 };
+        progress(Event::Finished { spec: &spec, index: 0, total: planned.len(), outcome: &outcome });
     }
-    let running: Mutex<Vec<(usize, Instant)>> = Mutex::new(Vec::new());
+    let (specs, same_model) = distinct_solves(study, &store, &planned);
+    totals.lock().unwrap().same_model = same_model;
+    let total = specs.len();
+    let queue = Mutex::new(crate::schedule::Queue::new(&study.guesses, specs));
+    let started = AtomicUsize::new(0);
+    let running: Mutex<Vec<(SolveSpec, Instant)>> = Mutex::new(Vec::new());
     let active = AtomicUsize::new(workers.max(1));
     std::thread::scope(|scope| {
         // the per-solve progress display: what each running solve printed last
@@ -268,9 +324,8 @@ pub fn run_local(study: &Study, exec: &dyn Executor, workers: usize, progress: &
                     continue;
                 }
                 last = Instant::now();
-                let now: Vec<(usize, Instant)> = running.lock().unwrap().clone();
-                for (i, t0) in now {
-                    let s = &specs[i];
+                let now: Vec<(SolveSpec, Instant)> = running.lock().unwrap().clone();
+                for (s, t0) in &now {
                     progress(Event::Running {
                         spec: s,
                         last_line: last_line(&store.log_path(&s.id())),
@@ -281,33 +336,48 @@ pub fn run_local(study: &Study, exec: &dyn Executor, workers: usize, progress: &
         });
         for _ in 0..workers.max(1) {
             scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                if i >= specs.len() || first_error.lock().unwrap().is_some() {
-                    active.fetch_sub(1, Ordering::SeqCst);
-                    break;
+                // Checked under the queue's lock: an error is set before its solve leaves the queue,
+                // so nothing waiting for that solve starts after it.
+                let next = {
+                    let mut q = queue.lock().unwrap();
+                    if first_error.lock().unwrap().is_some() {
+                        q.clear();
+                    }
+                    q.take_next()
+                };
+                let s = match next {
+                    crate::schedule::Next::Start(s) => s,
+                    crate::schedule::Next::Wait => {
+                        std::thread::sleep(std::time::Duration::from_millis(200));
+                        continue;
+                    }
+                    crate::schedule::Next::Done => {
+                        active.fetch_sub(1, Ordering::SeqCst);
+                        break;
+                    }
+                };
+                let i = started.fetch_add(1, Ordering::SeqCst);
+                if store.record(&s).ok().flatten().is_none() {
+                    progress(Event::Started { spec: &s, index: i, total });
+                    running.lock().unwrap().push((s.clone(), Instant::now()));
                 }
-                let s = &specs[i];
-                if store.record(s).ok().flatten().is_none() {
-                    progress(Event::Started { spec: s, index: i, total: specs.len() });
-                    running.lock().unwrap().push((i, Instant::now()));
+                let result = run_solve(study, &store, exec, &s);
+                running.lock().unwrap().retain(|(r, _)| *r != s);
+                if let Err(e) = &result {
+                    first_error.lock().unwrap().get_or_insert(e.clone());
                 }
-                let result = run_solve(study, &store, exec, s);
-                running.lock().unwrap().retain(|(j, _)| *j != i);
-                match result {
-                    Ok(o) => {
-                        {
-                            let mut t = totals.lock().unwrap();
-                            match &o {
-                                Outcome::Skipped => t.skipped += 1,
-                                Outcome::Solved { .. } => t.solved += 1,
-                                Outcome::Failed(_) => t.failed += 1,
-                            }
+                queue.lock().unwrap().finished(&s);
+                if let Ok(o) = result {
+                    {
+                        let mut t = totals.lock().unwrap();
+                        match &o {
+                            Outcome::Skipped => t.skipped += 1,
+                            Outcome::Solved { .. } => t.solved += 1,
+                            Outcome::Failed(_) => t.failed += 1,
+                            Outcome::SameModel { .. } => t.same_model += 1,
                         }
-                        progress(Event::Finished { spec: s, index: i, total: specs.len(), outcome: &o });
                     }
-                    Err(e) => {
-                        first_error.lock().unwrap().get_or_insert(e);
-                    }
+                    progress(Event::Finished { spec: &s, index: i, total, outcome: &o });
                 }
             });
         }
@@ -334,28 +404,41 @@ pub fn run_task(study: &Study, exec: &dyn Executor, index: usize) -> Result<(Sol
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolveStatus {
     pub spec: SolveSpec,
-    /// `finished`, `failed` or `pending`.
+    /// `finished`, `failed` or `pending` (an alias: those of the solve standing for it);
+    /// `same-model` for an alias without one (GEN is not solved from gen-solution).
     pub state: &'static str,
     pub converged: Option<bool>,
     pub objective: Option<f64>,
     pub note: Option<String>,
+    /// The variant is the same model as another, whose solve `solve` stands for it.
+    pub same: Option<Alias>,
+    pub solve: Option<SolveSpec>,
 }
 
+/// Every planned solve (every variant's), by plan index; an alias shows the state of the solve
+/// that stands for it.
 pub fn status(study: &Study) -> Result<Vec<SolveStatus>, String> {
     let store = Store { root: study.out.clone() };
+    let variants = if study.out.is_dir() { crate::variants::all_variants(study, &store)? } else { Default::default() };
     let mut v = Vec::new();
     for s in plan(study) {
-        let rec = if study.out.is_dir() { store.record(&s)? } else { None };
-        let st = match rec {
-            Some(r) => {
-                SolveStatus { spec: s, state: "finished", converged: Some(r.converged), objective: r.objective, note: Some(r.status) }
-            }
-            None => match store.failure(&s) {
-                Some(e) => SolveStatus { spec: s, state: "failed", converged: None, objective: None, note: Some(e) },
-                None => SolveStatus { spec: s, state: "pending", converged: None, objective: None, note: None },
+        let vars = variants.get(&s.participant).cloned().unwrap_or_default();
+        let same = vars.alias(&s.model).cloned();
+        let solve = vars.solve_for(study, &s);
+        let Some(r) = solve.clone() else {
+            let note = same.as_ref().map(|a| format!("{}; GEN's other solves stand for it", a.describe()));
+            v.push(SolveStatus { spec: s, state: "same-model", converged: None, objective: None, note, same, solve });
+            continue;
+        };
+        let rec = if study.out.is_dir() { store.record(&r)? } else { None };
+        let (state, converged, objective, note) = match rec {
+            Some(rec) => ("finished", Some(rec.converged), rec.objective, Some(rec.status)),
+            None => match store.failure(&r) {
+                Some(e) => ("failed", None, None, Some(e)),
+                None => ("pending", None, None, None),
             },
         };
-        v.push(st);
+        v.push(SolveStatus { spec: s, state, converged, objective, note, same, solve });
     }
     Ok(v)
 }

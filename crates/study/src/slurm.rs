@@ -1,6 +1,8 @@
 //! Slurm execution: an sbatch job-array script whose task `i` runs `predgait study task STUDY.toml i`
 //! (the solve at index `i` of the study's plan, see [`crate::store::plan`]); finished solves are skipped
-//! by the task itself, so re-submitting a study is safe.
+//! by the task itself, so re-submitting a study is safe. The plan names every variant; the task of a
+//! variant that is the same model as another ([`crate::variants`]) solves nothing (its
+//! representative's task solves it once), so the array never solves one model twice.
 //!
 //! Every value written into the script is checked or quoted, so no option or path can add a line or
 //! a shell command to it: `--time` must be one of Slurm's time formats, `--partition` letters,

@@ -13,6 +13,8 @@ Environment (all optional):
   STAND_IN_LOG             append "simulate <model> <guess> <out>" per call (to test resumption)
   STAND_IN_NOT_CONVERGED   comma-separated MODEL or PARTICIPANT/MODEL whose solves never converge
   STAND_IN_FAIL            comma-separated MODEL or PARTICIPANT/MODEL whose simulate exits with an error
+  STAND_IN_NO_GEO          personalize as for a participant without a geometry model: each G variant's
+                           files are those of the variant without G (G = GEN, WG = W, CG = C, WCG = WC)
 (PARTICIPANT is the name of the folder holding the model file, as `predgait study` lays it out.)
 """
 import json, math, os, sys, time
@@ -39,9 +41,11 @@ def personalize(argv):
     if not os.path.isfile(pos[0]):
         sys.exit(f"stand-in personalize: {pos[0]}: not found")
     os.makedirs(o["out"], exist_ok=True)
+    no_geo = bool(os.environ.get("STAND_IN_NO_GEO"))
     for m in MODELS:
+        content = (m.replace("G", "") or "GEN") if no_geo and m != "GEN" else m
         with open(os.path.join(o["out"], f"{m}.osim"), "w") as f:
-            f.write(f"<!-- stand-in model {m}: not an OpenSim model -->\n")
+            f.write(f"<!-- stand-in model {content}: not an OpenSim model -->\n")
     with open(os.path.join(o["out"], "personalization.json"), "w") as f:
         json.dump({"models": {m: {"muscles": {}, "coordinates": {}} for m in MODELS}, "changes": []}, f)
 

@@ -225,6 +225,10 @@ pub enum StrategyName {
     /// Hessian on the problem's mesh.
     #[serde(rename = "3d")]
     ThreeD,
+    /// The 2D models': a coarse limited-memory stage, a second coarse stage
+    /// and the problem's mesh with predgait's exact Hessian.
+    #[serde(rename = "2d")]
+    TwoD,
 }
 
 /// One value for every coarse stage, or one per stage.

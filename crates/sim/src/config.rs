@@ -758,4 +758,22 @@ mod tests {
         let (_, plain) = resolve_text("").unwrap();
         assert_eq!(plain, SolveSettings::default());
     }
+
+    #[test]
+    fn the_2d_strategy_is_the_3d_one_with_an_exact_25_interval_stage() {
+        let (_, two) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
+        let (_, three) = resolve_text("[ipopt]\nstrategy = \"3d\"\n").unwrap();
+        assert_eq!(two.mesh_continuation, vec![10, 25]);
+        assert_eq!(two.coarse_exact_hessian, vec![false, true]);
+        assert_eq!(two.coarse_tol, None);
+        assert_eq!((two.coarse_stage(0).exact_hessian, two.coarse_stage(1).exact_hessian), (false, true));
+        assert_eq!((two.coarse_stage(1).tol, two.fine_stage().tol), (1e-4, 1e-4));
+        assert_eq!(two.options, three.options);
+        assert_eq!(two.coarse_options, three.coarse_options);
+        // The written settings repeat it.
+        let (s, _) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
+        let text = settings_toml(&s, &two, Path::new("m.osim"), "quasi-random");
+        let (_, again) = resolve_text(&text).unwrap();
+        assert_eq!(again, two);
+    }
 }

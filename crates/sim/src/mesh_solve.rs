@@ -225,6 +225,17 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     Ok(summary)
 }
 
+/// The status of a solve [`SolveWatch`] stopped for diverging begins so.
+pub const DIVERGED: &str = "Diverged:";
+/// The status of a solve [`SolveWatch`] stopped at its time limit begins so.
+pub const TIME_LIMIT: &str = "Time limit:";
+
+/// Whether a solve's status says [`SolveWatch`] stopped it (diverged, or
+/// past its time limit): its last point is no start for another solve.
+pub fn stopped_by_watch(status: &str) -> bool {
+    status.starts_with(DIVERGED) || status.starts_with(TIME_LIMIT)
+}
+
 /// Stops a solve that diverges (dual infeasibility above a threshold for
 /// many iterations in a row) or runs past its time limit, and says why.
 struct SolveWatch {
@@ -246,11 +257,11 @@ impl SolveWatch {
         self.above = if inf_du > self.threshold || !inf_du.is_finite() { self.above + 1 } else { 0 };
         if self.above >= self.iterations {
             self.stopped = Some(format!(
-                "Diverged: dual infeasibility above {:.0e} for {} iterations in a row (ipopt.divergence_dual_infeasibility, ipopt.divergence_iterations)",
+                "{DIVERGED} dual infeasibility above {:.0e} for {} iterations in a row (ipopt.divergence_dual_infeasibility, ipopt.divergence_iterations)",
                 self.threshold, self.iterations
             ));
         } else if let Some(t) = self.time_limit.filter(|&t| elapsed > t) {
-            self.stopped = Some(format!("Time limit: stopped after {elapsed:.0} s (ipopt.time_limit = {t} s)"));
+            self.stopped = Some(format!("{TIME_LIMIT} stopped after {elapsed:.0} s (ipopt.time_limit = {t} s)"));
         }
         self.stopped.is_none()
     }
@@ -258,7 +269,7 @@ impl SolveWatch {
 
 #[cfg(test)]
 mod tests {
-    use super::{predsim_export_of, solution_file_of, SolveWatch};
+    use super::{predsim_export_of, solution_file_of, stopped_by_watch, SolveWatch, DIVERGED, TIME_LIMIT};
 
     #[test]
     fn a_folder_guess_is_an_earlier_solution_or_a_predsim_export() {
@@ -286,10 +297,10 @@ mod tests {
         assert!(w.go_on(1e11, 1.0) && w.go_on(1e12, 2.0) && w.go_on(1.0, 3.0));
         assert!(w.go_on(1e11, 4.0) && w.go_on(f64::NAN, 5.0));
         assert!(!w.go_on(1e13, 6.0));
-        assert!(w.stopped.as_ref().unwrap().starts_with("Diverged"), "{:?}", w.stopped);
+        assert!(stopped_by_watch(w.stopped.as_ref().unwrap()) && w.stopped.as_ref().unwrap().starts_with(DIVERGED), "{:?}", w.stopped);
         let mut w = SolveWatch::new(&ip);
         assert!(w.go_on(1.0, 99.0));
         assert!(!w.go_on(1.0, 101.0));
-        assert!(w.stopped.as_ref().unwrap().starts_with("Time limit"), "{:?}", w.stopped);
+        assert!(stopped_by_watch(w.stopped.as_ref().unwrap()) && w.stopped.as_ref().unwrap().starts_with(TIME_LIMIT), "{:?}", w.stopped);
     }
 }

@@ -5,7 +5,7 @@
 use crate::error::SimError;
 use crate::executor::Executor;
 use crate::job::Job;
-use crate::mesh_solve::{load_guess, solve_on_mesh};
+use crate::mesh_solve::{load_guess, solve_on_mesh, stopped_by_watch};
 use crate::output_folder::OutputFolder;
 use crate::personalization::PersonalizationChoice;
 use crate::progress::Progress;
@@ -165,6 +165,11 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
     let mut from = job.guess.to_string();
     let mut stages = Vec::new();
     for (stage, &n) in ip.mesh_continuation.iter().enumerate() {
+        // A stage is coarser than the problem's mesh or it is left out (a
+        // strategy's stages, a problem solved on a coarse mesh itself).
+        if n >= job.settings.mesh_intervals {
+            continue;
+        }
         let coarse_ip = ip.coarse_stage(stage);
         let coarse = SimulationSettings { mesh_intervals: n, ..job.settings.clone() };
         let dir = job.out.join(format!("mesh-{n}"));
@@ -175,10 +180,24 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
         stages.push(StageOutcome {
             mesh_intervals: n,
             folder: format!("mesh-{n}"),
-            status: v.status,
+            status: v.status.clone(),
             iterations: v.iterations,
             solve_seconds: v.solve_seconds,
         });
+        // A stage stopped for diverging or for its time is no start for the
+        // next: the guess ends there, not converged, saying where.
+        if stopped_by_watch(&v.status) {
+            let mut summary = v;
+            summary.converged = false;
+            summary.status =
+                format!("{} (on the {n}-interval stage; the {}-interval problem not solved)", summary.status, job.settings.mesh_intervals);
+            summary.total_solve_seconds = Some(stages.iter().map(|s| s.solve_seconds).sum::<f64>());
+            summary.guess = job.guess.to_string();
+            summary.mesh_continuation = stages;
+            let file = job.out.join("summary.json");
+            summary.write(&file).map_err(|e| SimError::io(&file, e))?;
+            return Ok(summary);
+        }
         from = dir.display().to_string();
     }
     if !job.quiet {
@@ -195,4 +214,72 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
     let file = job.out.join("summary.json");
     summary.write(&file).map_err(|e| SimError::io(&file, e))?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve_guess;
+    use crate::error::SimError;
+    use crate::executor::Executor;
+    use crate::job::Job;
+    use crate::progress::Progress;
+    use crate::solve_settings::SolveSettings;
+    use predgait_formats::Summary;
+    use predgait_ocp::setup::SimulationSettings;
+    use std::sync::Mutex;
+
+    /// Answers every coarse stage with `status`, recording the meshes asked for.
+    struct Stages {
+        status: &'static str,
+        asked: Mutex<Vec<usize>>,
+    }
+
+    impl Executor for Stages {
+        fn solve(&self, job: &Job, _label: &str, _progress: &dyn Progress) -> Result<Summary, SimError> {
+            self.asked.lock().unwrap().push(job.settings.mesh_intervals);
+            let text = format!(
+                r#"{{"converged": false, "status": "{}", "iterations": 7, "objective": 123.0, "speed": 1.2,
+                "gait_cycle_duration": 1.0, "stride_length": 1.2, "stance_percent": {{"r": 60.0, "l": 60.0}},
+                "cost_of_transport": 3.0, "solve_seconds": 2.5, "n_variables": 10, "n_constraints": 10}}"#,
+                self.status
+            );
+            Ok(serde_json::from_str(&text).unwrap())
+        }
+    }
+
+    struct Silent;
+    impl Progress for Silent {
+        fn note(&self, _: &str) {}
+        fn output(&self, _: &str) {}
+    }
+
+    #[test]
+    fn a_diverged_coarse_stage_ends_the_guess_and_stages_not_coarser_are_left_out() {
+        let dir = std::env::temp_dir().join(format!("predgait-stages-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let settings = SimulationSettings { mesh_intervals: 25, ..Default::default() };
+        // 30 and 25 are not coarser than the problem's 25 intervals; 10 diverges, so 20 is never asked.
+        let solve = SolveSettings { mesh_continuation: vec![30, 10, 25, 20], ..Default::default() };
+        let exec = Stages { status: "Diverged: dual infeasibility above 1e10 for 100 iterations in a row", asked: Mutex::new(Vec::new()) };
+        let job = Job {
+            model: "no-model.osim".as_ref(),
+            settings: &settings,
+            solve: &solve,
+            guess: "quasi-random",
+            out: &dir,
+            personalization: None,
+            quiet: true,
+        };
+        let s = solve_guess(&job, &exec, &Silent).unwrap();
+        assert_eq!(*exec.asked.lock().unwrap(), vec![10]);
+        assert!(!s.converged);
+        assert!(
+            s.status.starts_with("Diverged:") && s.status.ends_with("(on the 10-interval stage; the 25-interval problem not solved)"),
+            "{}",
+            s.status
+        );
+        assert_eq!(s.mesh_continuation.len(), 1);
+        assert_eq!(Summary::read(&dir.join("summary.json")).unwrap().status, s.status);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

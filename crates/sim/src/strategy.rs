@@ -18,6 +18,8 @@ pub struct Strategy {
     pub carry_inertia_correction: bool,
     pub mesh_continuation: Vec<usize>,
     pub coarse_exact_hessian: Vec<bool>,
+    /// The coarse stages' tolerance (None: the problem's).
+    pub coarse_tol: Option<f64>,
     /// The problem's mesh's options.
     pub options: Vec<(String, OptionValue)>,
     /// The coarse stages' options (over `options`).
@@ -29,6 +31,7 @@ impl Strategy {
         match name {
             StrategyName::Predsim => Strategy::predsim(),
             StrategyName::ThreeD => Strategy::three_d(),
+            StrategyName::TwoD => Strategy::two_d(),
         }
     }
 
@@ -42,6 +45,7 @@ impl Strategy {
             carry_inertia_correction: false,
             mesh_continuation: Vec::new(),
             coarse_exact_hessian: Vec::new(),
+            coarse_tol: None,
             options: Vec::new(),
             coarse_options: Vec::new(),
         }
@@ -75,6 +79,7 @@ impl Strategy {
             carry_inertia_correction: true,
             mesh_continuation: vec![10],
             coarse_exact_hessian: vec![false],
+            coarse_tol: None,
             options: vec![
                 ("adaptive_mu_globalization".into(), s("kkt-error")),
                 ("jacobian_regularization_exponent".into(), OptionValue::Num(0.0)),
@@ -98,6 +103,21 @@ impl Strategy {
         }
     }
 
+    /// The 2D models' (10 coordinates, 18 muscles; a full cycle on 100
+    /// intervals, 31,258 variables): the 3D strategy's two kinds of stage
+    /// with one more between them — 10 intervals with the limited-memory
+    /// Hessian from the guess (stopped once its objective settles), then 25
+    /// intervals with predgait's exact Hessian, then the problem's mesh from
+    /// the 25-interval solution. The 25-interval stage is what saves: from
+    /// the 10-interval solution the 100 intervals take 138 exact iterations,
+    /// from the 25-interval one 31 (BCN_CP1 from its IK). Solving it only to
+    /// tol 1e-2 leaves more to the fine mesh (gait1018: 99 iterations there
+    /// instead of 41); docs/benchmarks.md.
+    pub fn two_d() -> Strategy {
+        let three_d = Strategy::three_d();
+        Strategy { name: StrategyName::TwoD, mesh_continuation: vec![10, 25], coarse_exact_hessian: vec![false, true], ..three_d }
+    }
+
     /// Set this strategy's values on `ip`.
     pub fn apply(&self, ip: &mut SolveSettings) {
         ip.exact_hessian = self.exact_hessian;
@@ -105,6 +125,7 @@ impl Strategy {
         ip.carry_inertia_correction = self.carry_inertia_correction;
         ip.mesh_continuation = self.mesh_continuation.clone();
         ip.coarse_exact_hessian = self.coarse_exact_hessian.clone();
+        ip.coarse_tol = self.coarse_tol;
         ip.options = self.options.clone();
         ip.coarse_options = self.coarse_options.iter().map(|(k, v)| (k.clone(), vec![v.clone()])).collect();
     }

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The 2D problems by solve strategy: PredSim's (limited-memory Hessian on the 100 intervals) and
+# predgait's "2d" (10 intervals limited-memory, 25 exact, 100 exact), with PredSim's 2D CP
+# settings (examples/predsim-cp-2d.toml), one solve at a time; prints a markdown table for
+# docs/benchmarks.md. Needs the release binary and ../shared.
+#
+#   cargo build --release -p predgait && scripts/bench/strategy_2d.sh [OUT_DIR]
+#
+# Each IPOPT solve (each stage) has `ipopt.time_limit` = 600 s (BENCH_TIME_LIMIT), so a solve lost
+# in a poor basin shows as such in the table instead of holding the bench up.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+shared="$root/../shared"
+exe="$root/target/release/predgait"
+out="${1:-$root/out/bench-strategy-2d}"
+limit="${BENCH_TIME_LIMIT:-600}"
+export SCOTCH_PTHREAD_NUMBER=1
+[[ -x $exe ]] || { echo "build first: cargo build --release -p predgait" >&2; exit 2; }
+[[ -f $shared/models/cp/BCN_CP1_PredSim.osim ]] || { echo "SKIP: $shared not found" >&2; exit 0; }
+mkdir -p "$out"
+bcn="$shared/models/cp/BCN_CP1_PredSim.osim"
+ik="$shared/data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot"
+g1018="$shared/models/predsim/gait1018.osim"
+
+config() { # strategy -> config file
+  local f="$out/$1.toml"
+  sed -e "s/^strategy = \"predsim\"/strategy = \"$1\"\ntime_limit = $limit/" -e '/^hessian = /d' \
+    "$root/examples/predsim-cp-2d.toml" >"$f"
+  echo "$f"
+}
+
+echo "| problem | guess | strategy | iterations per stage | wall (s) | status | objective |"
+echo "|---|---|---|---|---:|---|---:|"
+run() { # label model speed guess guess-label strategy
+  local dir="$out/$1-$6"
+  rm -rf "$dir"
+  local t0 t1
+  t0=$(date +%s.%N)
+  "$exe" simulate --model "$2" --config "$(config "$6")" --speed "$3" --guess "$4" --out "$dir" --quiet \
+    >"$dir.log" 2>&1 || true
+  t1=$(date +%s.%N)
+  python3 - "$dir/summary.json" "$1" "$5" "$6" "$t0" "$t1" <<'EOF'
+import json, sys
+path, label, guess, strategy, t0, t1 = sys.argv[1:]
+try:
+    s = json.load(open(path))
+except OSError:
+    print(f"| {label} | {guess} | {strategy} | — | {float(t1) - float(t0):.1f} | no summary (see the log) | — |")
+    sys.exit()
+its = " + ".join(str(st["iterations"]) for st in s.get("mesh_continuation", [])) or ""
+its = f"{its} + {s['iterations']}" if its and not s["status"].endswith("not solved)") else (its or str(s["iterations"]))
+print(f"| {label} | {guess} | {strategy} | {its} | {float(t1) - float(t0):.1f} | {s['status']} | {s['objective']:.3f} |")
+EOF
+}
+run "BCN_CP1" "$bcn" 1.124 "$ik" "child's IK" predsim
+run "BCN_CP1" "$bcn" 1.124 "$ik" "child's IK" 2d
+# Lost in a shuffling gait on the coarse stages (the table in docs/benchmarks.md); BENCH_QR=1 runs it.
+if [[ ${BENCH_QR:-0} == 1 ]]; then run "BCN_CP1-qr" "$bcn" 1.124 quasi-random "quasi-random" 2d; fi
+run "gait1018" "$g1018" 1.2 quasi-random "quasi-random" predsim
+run "gait1018" "$g1018" 1.2 quasi-random "quasi-random" 2d

@@ -72,6 +72,12 @@ fn bcn_cp1_study_from_clean_folder_to_report() {
     // agreement for all 8 models × 3 DOFs × 2 sides, Shapley; SPM per DOF refused (one child:
     // 2 pairs, its legs, below the 5 participants a verdict needs)
     assert_eq!(p["metrics"].as_array().unwrap().len(), 48);
+    // A sagittal 2D IK: hip adduction and rotation are not measured, so neither they nor the
+    // non-sagittal outcomes appear (never as zero), and the report says so.
+    assert_eq!(p["not_measured"], serde_json::json!(["hip_adduction", "hip_rotation"]));
+    assert!(p["outcomes"].get("rmsd_non_sagittal").is_none() && p["outcomes"].get("r_non_sagittal").is_none(), "{}", p["outcomes"]);
+    let page = std::fs::read_to_string(dir.join("out/report/BCN_CP1.html")).unwrap();
+    assert!(page.contains("id=\"not-measured\"") && page.contains("Hip adduction") && page.contains("Hip rotation"));
     assert_eq!(a["spm"].as_array().unwrap().len(), 21);
     assert!(a["spm"].as_array().unwrap().iter().all(|x| x["n_pairs"] == 2 && x["spm"].is_null() && x["refused"].is_string()));
     let index = std::fs::read_to_string(dir.join("out/report/index.html")).unwrap();

@@ -375,7 +375,8 @@ impl StudyAnalysis {
                     "id": p.id, "speed": p.speed,
                     "measured_speed": p.measured_speed.map(|v| json!({"speed": v.speed, "strides": v.strides, "seconds": v.seconds})),
                     "trials": trials, "strides_used": used, "strides_rejected": p.measured.rejected, "notes": p.notes,
-                    "measured": measured, "models": models, "metrics": metrics,
+                    "measured": measured, "not_measured": p.measured.not_measured().iter().map(|d| d.key).collect::<Vec<_>>(),
+                    "models": models, "metrics": metrics,
                     "outcomes": p.outcomes,
                     "shapley": p.shapley.iter().map(|(o, s)| (o.to_string(), s.to_json())).collect::<serde_json::Map<_, _>>(),
                 })

@@ -208,6 +208,13 @@ impl MeasuredGait {
     pub fn dofs(&self) -> Vec<&'static Dof> {
         DOFS.iter().filter(|d| Side::BOTH.iter().any(|s| self.curves.contains_key(&(d.key, *s)))).collect()
     }
+
+    /// The seed's DOFs with no measured curve on either side (a sagittal 2D IK has no hip
+    /// adduction or rotation): they have no agreement metrics, and an outcome averaged over a
+    /// plane none of whose DOFs is measured is absent, never zero.
+    pub fn not_measured(&self) -> Vec<&'static Dof> {
+        DOFS.iter().filter(|d| Side::BOTH.iter().all(|s| !self.curves.contains_key(&(d.key, *s)))).collect()
+    }
 }
 
 /// Cut every trial into cycles at its heel strikes and average per side. A cycle beyond the IK's

@@ -247,7 +247,18 @@ fn kinematics_plots(p: &ParticipantAnalysis) -> String {
             s += &plot.render();
         }
     }
-    s + "</div>"
+    s += "</div>";
+    let missing = p.measured.not_measured();
+    if !missing.is_empty() {
+        let names: Vec<String> = missing.iter().map(|d| format!("{} ({}_l/_r)", d.label, d.coordinate)).collect();
+        let _ = write!(
+            s,
+            "<p id=\"not-measured\">Not measured: {} — no gait trial holds these coordinates, so they have no \
+             agreement metrics, and an outcome over a plane with no measured DOF is left out (never zero).</p>",
+            esc(&names.join(", "))
+        );
+    }
+    s
 }
 
 /// A model's name, with the model it is the same as: "G (= GEN)".

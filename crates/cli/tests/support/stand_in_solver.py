@@ -15,6 +15,8 @@ Environment (all optional):
   STAND_IN_FAIL            comma-separated MODEL or PARTICIPANT/MODEL whose simulate exits with an error
   STAND_IN_NO_GEO          personalize as for a participant without a geometry model: each G variant's
                            files are those of the variant without G (G = GEN, WG = W, CG = C, WCG = WC)
+  STAND_IN_3D              simulate a 3D model: kinematics.mot also holds hip_adduction_l/r and
+                           hip_rotation_l/r (the seed's non-sagittal DOFs)
 (PARTICIPANT is the name of the folder holding the model file, as `predgait study` lays it out.)
 """
 import json, math, os, sys, time
@@ -106,6 +108,12 @@ def simulate(argv):
         grf.append([t, 0.0, fr, 0.0, 0.0, fl, 0.0])
     labels = ["time", "pelvis_tilt", "pelvis_tx", "pelvis_ty", "hip_flexion_l", "hip_flexion_r", "knee_angle_l", "knee_angle_r",
               "ankle_angle_l", "ankle_angle_r", "lumbar_extension"]
+    if os.environ.get("STAND_IN_3D"):
+        for i, row in enumerate(kin):
+            w = 2 * math.pi * i / n
+            # hip adduction and rotation, left then right, per model (degrees)
+            row += [2 + 6 * math.sin(w + 0.3 * k), 2 + 6 * math.sin(w + math.pi), -5 + 4 * math.cos(w) + k, -5 + 4 * math.cos(w + math.pi)]
+        labels = labels + ["hip_adduction_l", "hip_adduction_r", "hip_rotation_l", "hip_rotation_r"]
     write_mot(os.path.join(out, "kinematics.mot"), labels, kin, True)
     write_mot(os.path.join(out, "grf.mot"), ["time", "ground_force_r_vx", "ground_force_r_vy", "ground_force_r_vz",
                                              "ground_force_l_vx", "ground_force_l_vy", "ground_force_l_vz"], grf, False)

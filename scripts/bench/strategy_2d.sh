@@ -47,8 +47,11 @@ try:
 except OSError:
     print(f"| {label} | {guess} | {strategy} | — | {float(t1) - float(t0):.1f} | no summary (see the log) | — |")
     sys.exit()
-its = " + ".join(str(st["iterations"]) for st in s.get("mesh_continuation", [])) or ""
-its = f"{its} + {s['iterations']}" if its and not s["status"].endswith("not solved)") else (its or str(s["iterations"]))
+stages = [st["iterations"] for st in s.get("mesh_continuation", [])]
+# A guess ended on a coarse stage reports that stage's iterations, already in the list.
+if not s["status"].endswith("not solved)"):
+    stages.append(s["iterations"])
+its = " + ".join(map(str, stages))
 print(f"| {label} | {guess} | {strategy} | {its} | {float(t1) - float(t0):.1f} | {s['status']} | {s['objective']:.3f} |")
 EOF
 }

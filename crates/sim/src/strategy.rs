@@ -18,8 +18,6 @@ pub struct Strategy {
     pub carry_inertia_correction: bool,
     pub mesh_continuation: Vec<usize>,
     pub coarse_exact_hessian: Vec<bool>,
-    /// The coarse stages' tolerance (None: the problem's).
-    pub coarse_tol: Option<f64>,
     /// The problem's mesh's options.
     pub options: Vec<(String, OptionValue)>,
     /// The coarse stages' options (over `options`).
@@ -45,7 +43,6 @@ impl Strategy {
             carry_inertia_correction: false,
             mesh_continuation: Vec::new(),
             coarse_exact_hessian: Vec::new(),
-            coarse_tol: None,
             options: Vec::new(),
             coarse_options: Vec::new(),
         }
@@ -79,7 +76,6 @@ impl Strategy {
             carry_inertia_correction: true,
             mesh_continuation: vec![10],
             coarse_exact_hessian: vec![false],
-            coarse_tol: None,
             options: vec![
                 ("adaptive_mu_globalization".into(), s("kkt-error")),
                 ("jacobian_regularization_exponent".into(), OptionValue::Num(0.0)),
@@ -125,7 +121,6 @@ impl Strategy {
         ip.carry_inertia_correction = self.carry_inertia_correction;
         ip.mesh_continuation = self.mesh_continuation.clone();
         ip.coarse_exact_hessian = self.coarse_exact_hessian.clone();
-        ip.coarse_tol = self.coarse_tol;
         ip.options = self.options.clone();
         ip.coarse_options = self.coarse_options.iter().map(|(k, v)| (k.clone(), vec![v.clone()])).collect();
     }

@@ -247,18 +247,21 @@ fn kinematics_plots(p: &ParticipantAnalysis) -> String {
             s += &plot.render();
         }
     }
-    s += "</div>";
+    s + "</div>"
+}
+
+/// The seed's DOFs no gait trial measures, or nothing.
+fn not_measured_note(p: &ParticipantAnalysis) -> String {
     let missing = p.measured.not_measured();
-    if !missing.is_empty() {
-        let names: Vec<String> = missing.iter().map(|d| format!("{} ({}_l/_r)", d.label, d.coordinate)).collect();
-        let _ = write!(
-            s,
-            "<p id=\"not-measured\">Not measured: {} — no gait trial holds these coordinates, so they have no \
-             agreement metrics, and an outcome over a plane with no measured DOF is left out (never zero).</p>",
-            esc(&names.join(", "))
-        );
+    if missing.is_empty() {
+        return String::new();
     }
-    s
+    let names: Vec<String> = missing.iter().map(|d| format!("{} ({}_l/_r)", d.label, d.coordinate)).collect();
+    format!(
+        "<p id=\"not-measured\">Not measured: {} — no gait trial holds these coordinates, so they have no \
+         agreement metrics, and an outcome over a plane with no measured DOF is left out (never zero).</p>",
+        esc(&names.join(", "))
+    )
 }
 
 /// A model's name, with the model it is the same as: "G (= GEN)".
@@ -376,6 +379,7 @@ fn participant_page(a: &StudyAnalysis, p: &ParticipantAnalysis) -> String {
     b += &measured_section(p);
     b += "<h2>Kinematics: predicted (lines) on measured mean ± SD (grey)</h2>";
     b += &kinematics_plots(p);
+    b += &not_measured_note(p);
     b += "<h2>Agreement with the measured mean</h2>";
     b += &metrics_table(a, p);
     b += &shapley_section("Contributions of impairments (Shapley)", &p.shapley);

@@ -275,6 +275,11 @@ pub struct IpoptSection {
     /// from the last one that worked.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub carry_inertia_correction: Option<bool>,
+    /// A quasi-random guess's first coarse stage solves a half gait cycle
+    /// (PredSim's limited-memory settings); the next stage starts from its
+    /// mirror image as a full cycle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quasi_random_half_cycle: Option<bool>,
     /// Coarser meshes solved first, each from the previous solution.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mesh_continuation: Option<Vec<usize>>,

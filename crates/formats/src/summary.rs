@@ -96,6 +96,10 @@ pub struct DualResidual {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StageOutcome {
     pub mesh_intervals: usize,
+    /// The stage solved a half gait cycle (mirrored into a full one for the
+    /// next stage).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub half_cycle: bool,
     /// Relative to the run's folder (`mesh-N`).
     pub folder: String,
     pub status: String,

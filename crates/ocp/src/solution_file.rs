@@ -32,6 +32,9 @@ pub struct Solution {
     /// The mesh the file holds when it differs from the problem's: the
     /// solution was interpolated onto the problem's mesh ([`interpolate`]).
     pub interpolated_from: Option<usize>,
+    /// A half-cycle solution mirrored into this full cycle
+    /// ([`mirror_to_full_cycle`]): `objective_scaling` is the half cycle's.
+    pub mirrored: bool,
 }
 
 /// What must agree between the problem that wrote a solution and the one
@@ -84,7 +87,12 @@ pub fn read(path: &Path, nlp: &GaitNlp) -> Result<Solution, String> {
     let (ns, nu, nc) = (nlp.layout.n_states(), nlp.layout.n_controls(), nlp.layout.n_constraints());
     let (n, m) = ((3 * mesh + 1) * ns + 3 * mesh * nu + 1, 3 * mesh * (nc + ns) + ns);
     let same = serde_json::json!({"n_variables": n, "n_constraints": m});
+    // A half-cycle solution starts a full-cycle problem mirrored ([`mirror_to_full_cycle`]).
+    let mirrored = head["half_cycle"] == true && want["half_cycle"] == false;
     for key in ["half_cycle", "coordinates", "muscles", "n_variables", "n_constraints"] {
+        if key == "half_cycle" && mirrored {
+            continue;
+        }
         let expected = if key.starts_with("n_") { &same[key] } else { &want[key] };
         if &head[key] != expected {
             let what = match key {
@@ -121,8 +129,131 @@ pub fn read(path: &Path, nlp: &GaitNlp) -> Result<Solution, String> {
         .as_f64()
         .filter(|s| s.is_finite() && *s > 0.0)
         .ok_or_else(|| format!("{file}: header: objective_scaling must be a positive number"))?;
-    let sol = Solution { x, multipliers: Multipliers { lambda, z_lower, z_upper }, objective_scaling, interpolated_from: None };
+    let sol =
+        Solution { x, multipliers: Multipliers { lambda, z_lower, z_upper }, objective_scaling, interpolated_from: None, mirrored: false };
+    let (sol, mesh) = if mirrored { (mirror_to_full_cycle(&sol, mesh, nlp)?, 2 * mesh) } else { (sol, mesh) };
     Ok(if mesh == nlp.settings.mesh_intervals { sol } else { interpolate(&sol, mesh, nlp) })
+}
+
+/// A half-cycle solution on `n_half` intervals as a full cycle of the same
+/// model on 2·`n_half` intervals, for the full-cycle problem `nlp`: the first
+/// half as solved, the second its mirror image (left and right swapped,
+/// out-of-plane coordinates negated: the half-cycle problem's own
+/// periodicity map, [`crate::setup::half_cycle_periodicity`]) shifted by the
+/// half cycle's duration and distance; the duration doubles.
+///
+/// Multipliers: the full cycle's objective (per distance) weighs each point
+/// half as much as the half cycle's, so the multipliers of the point rows and
+/// of the variable bounds are the mirrored ones halved; those of the
+/// periodicity and speed rows, whose form differs between the two problems,
+/// start at 0. The result counts as interpolated (a warm start from a nearby
+/// point, not the problem's own solution).
+pub fn mirror_to_full_cycle(sol: &Solution, n_half: usize, nlp: &GaitNlp) -> Result<Solution, String> {
+    let l = nlp.layout;
+    let map = crate::setup::half_cycle_periodicity(&nlp.dynamics)?.map;
+    let (ns, nu, nc) = (l.n_states(), l.n_controls(), l.n_constraints());
+    // Per control: its mirror image's component and sign, from the states'.
+    let control_map: Vec<(usize, f64)> = (0..nu)
+        .map(|i| {
+            let u = ns + i;
+            let state = if u < l.da(0) {
+                l.q(u - l.qdd(0))
+            } else if u < l.dft(0) {
+                l.a(u - l.da(0))
+            } else if u < l.ea(0) {
+                l.ft(u - l.dft(0))
+            } else {
+                l.aa(u - l.ea(0))
+            };
+            let (src, sign) = map[state];
+            let source = if u < l.da(0) {
+                l.qdd(src - l.q(0))
+            } else if u < l.dft(0) {
+                l.da(src - l.a(0))
+            } else if u < l.ea(0) {
+                l.dft(src - l.ft(0))
+            } else {
+                l.ea(src - l.aa(0))
+            };
+            (source - ns, sign)
+        })
+        .collect();
+    // Per point row: the dynamics residuals follow their coordinates, the
+    // muscle rows their muscles, the defects their states; distance
+    // constraints keep their place.
+    let row_map: Vec<(usize, f64)> = (0..nc + ns)
+        .map(|r| {
+            if r < l.out_hill(0) {
+                let (src, sign) = map[l.q(r)];
+                (l.out_dyn(src - l.q(0)), sign)
+            } else if r < l.out_dist(0) {
+                let k = (r - l.out_hill(0)) % l.nm;
+                let first = r - k;
+                (first + map[l.a(k)].0 - l.a(0), 1.0)
+            } else if r < nc {
+                (r, 1.0)
+            } else {
+                let (src, sign) = map[r - nc];
+                (nc + src, sign)
+            }
+        })
+        .collect();
+    let (points_half, colloc_half) = (3 * n_half + 1, 3 * n_half);
+    let fx = l.q(nlp.settings.forward_coordinate);
+    let old_state = |p: usize, i: usize| p * ns + i;
+    let old_control = |c: usize, i: usize| points_half * ns + c * nu + i;
+    let n_full = 2 * n_half;
+    let (new_state, new_control) = (|p: usize, i: usize| p * ns + i, |c: usize, i: usize| (3 * n_full + 1) * ns + c * nu + i);
+    let n = (3 * n_full + 1) * ns + 3 * n_full * nu + 1;
+    let half_distance = sol.x[old_state(points_half - 1, fx)] - sol.x[old_state(0, fx)];
+    let (mut x, mut zl, mut zu) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let old = &sol.multipliers;
+    for p in 0..=2 * colloc_half {
+        for i in 0..ns {
+            let (from, sign, shift) = if p < points_half {
+                (old_state(p, i), 1.0, 0.0)
+            } else {
+                let (src, sign) = map[i];
+                (old_state(p - colloc_half, src), sign, if i == fx { half_distance } else { 0.0 })
+            };
+            let v = new_state(p, i);
+            x[v] = sign * sol.x[from] + shift;
+            // A negated variable's lower and upper bounds swap.
+            let (lo, hi) = if sign < 0.0 { (old.z_upper[from], old.z_lower[from]) } else { (old.z_lower[from], old.z_upper[from]) };
+            (zl[v], zu[v]) = (0.5 * lo, 0.5 * hi);
+        }
+    }
+    for c in 0..2 * colloc_half {
+        for i in 0..nu {
+            let (from, sign) = if c < colloc_half {
+                (old_control(c, i), 1.0)
+            } else {
+                let (src, sign) = control_map[i];
+                (old_control(c - colloc_half, src), sign)
+            };
+            let v = new_control(c, i);
+            x[v] = sign * sol.x[from];
+            let (lo, hi) = if sign < 0.0 { (old.z_upper[from], old.z_lower[from]) } else { (old.z_lower[from], old.z_upper[from]) };
+            (zl[v], zu[v]) = (0.5 * lo, 0.5 * hi);
+        }
+    }
+    let (tf_old, tf) = (sol.x.len() - 1, n - 1);
+    (x[tf], zl[tf], zu[tf]) = (2.0 * sol.x[tf_old], 0.5 * old.z_lower[tf_old], 0.5 * old.z_upper[tf_old]);
+    let per = nc + ns;
+    let mut lambda = vec![0.0; 3 * n_full * per + ns];
+    for c in 0..2 * colloc_half {
+        for r in 0..per {
+            let (from, sign) = if c < colloc_half { (c * per + r, 1.0) } else { ((c - colloc_half) * per + row_map[r].0, row_map[r].1) };
+            lambda[c * per + r] = 0.5 * sign * old.lambda[from];
+        }
+    }
+    Ok(Solution {
+        x,
+        multipliers: Multipliers { lambda, z_lower: zl, z_upper: zu },
+        objective_scaling: sol.objective_scaling,
+        interpolated_from: Some(n_half),
+        mirrored: true,
+    })
 }
 
 /// Value at `s` of the polynomial through (`nodes[i]`, `values[i]`).
@@ -219,5 +350,6 @@ pub fn interpolate(sol: &Solution, n_old: usize, nlp: &GaitNlp) -> Solution {
         multipliers: Multipliers { lambda, z_lower: zl, z_upper: zu },
         objective_scaling: sol.objective_scaling,
         interpolated_from: Some(n_old),
+        mirrored: sol.mirrored,
     }
 }

@@ -158,7 +158,13 @@ fn bcn_cp1_warm_start_from_its_solution_converges_at_once() {
     let (cold, multipliers) = predgait_ocp::solve::solve_from(&mut nlp, start, None, &opts, |_| true).unwrap();
     assert!(cold.status.is_success(), "{}", cold.status);
     let file = std::env::temp_dir().join(format!("predgait-warm-{}.bin", std::process::id()));
-    let written = predgait_ocp::solution_file::Solution { x: cold.x.clone(), multipliers, objective_scaling: 1.0, interpolated_from: None };
+    let written = predgait_ocp::solution_file::Solution {
+        x: cold.x.clone(),
+        multipliers,
+        objective_scaling: 1.0,
+        interpolated_from: None,
+        mirrored: false,
+    };
     predgait_ocp::solution_file::write(&file, &nlp, &written).unwrap();
     let sol = predgait_ocp::solution_file::read(&file, &nlp).unwrap();
     std::fs::remove_file(&file).ok();

@@ -2,7 +2,7 @@
 //! a file of another problem, a truncated file and a file of another kind
 //! are errors naming the file and what differs; a solution on another mesh
 //! is interpolated (exactly for polynomials of the collocation's degree).
-use predgait_ocp::setup::{build, SimulationSettings};
+use predgait_ocp::setup::{build, half_cycle_periodicity, SimulationSettings};
 use predgait_ocp::solution_file::{interpolate, read, write, Multipliers, Solution};
 use predgait_ocp::transcription::GaitNlp;
 use std::path::PathBuf;
@@ -23,6 +23,7 @@ fn solution(nlp: &GaitNlp) -> Solution {
         multipliers: Multipliers { lambda: v(m, 0.2), z_lower: v(n, 0.3), z_upper: v(n, 0.4) },
         objective_scaling: 6.2e-3,
         interpolated_from: None,
+        mirrored: false,
     }
 }
 
@@ -48,8 +49,12 @@ fn another_problem_is_refused() {
     let p = nlp(4, true);
     let file = temp("other.bin");
     write(&file, &p, &solution(&p)).unwrap();
-    let err = read(&file, &nlp(4, false)).unwrap_err();
-    assert!(err.contains("half_cycle is true in the file, false in the problem"), "{err}");
+    // A full cycle does not start a half cycle (the other way is mirrored).
+    let full = nlp(4, false);
+    let full_file = temp("other-full.bin");
+    write(&full_file, &full, &solution(&full)).unwrap();
+    let err = read(&full_file, &p).unwrap_err();
+    assert!(err.contains("half_cycle is false in the file, true in the problem"), "{err}");
     // A model with other muscles: the first that differs is named.
     let mut q = nlp(4, true);
     q.dynamics.model.muscles[2].name = "renamed".into();
@@ -158,4 +163,83 @@ fn another_mesh_is_interpolated() {
     // The same mesh: the identity.
     let same = interpolate(&from, 4, &coarse);
     assert!(same.x.iter().zip(&from.x).all(|(a, b)| close(*a, *b)));
+}
+
+/// A half-cycle solution read by a full-cycle problem on twice its intervals
+/// is mirrored. On the left–right symmetric gait9dof18musc, at the mirrored
+/// point, the full cycle's rows of its first half are the half cycle's, those
+/// of its second half the same rows of the partner coordinate, muscle or state
+/// with its sign, its periodicity residuals the half cycle's mirrored, and its
+/// objective (cost per distance) the half cycle's.
+#[test]
+fn a_half_cycle_solution_starts_a_full_cycle_mirrored() {
+    let (n, mut half, mut full) = (3, nlp(3, true), nlp(6, false));
+    let l = half.layout;
+    let (ns, nc) = (l.n_states(), l.n_constraints());
+    // The quasi-random guess moved off its symmetric, static posture.
+    let mut x = half.guess.clone();
+    let last = x.len() - 1;
+    for (i, v) in x.iter_mut().enumerate().take(last) {
+        *v += 0.02 * ((i as f64) * 0.73).sin();
+    }
+    // Periodic as the half cycle's solutions are: the last point is the
+    // first's mirror image (the forward coordinate moved on).
+    let map = half_cycle_periodicity(&half.dynamics).unwrap().map;
+    let fx = l.q(full.settings.forward_coordinate);
+    for i in (0..ns).filter(|&i| i != fx) {
+        let (src, sign) = map[i];
+        x[half.state(3 * n, i)] = sign * x[half.state(0, src)];
+    }
+    let sol = Solution {
+        x: x.clone(),
+        multipliers: Multipliers { lambda: vec![0.5; half.n_constraints()], z_lower: vec![0.25; x.len()], z_upper: vec![0.75; x.len()] },
+        objective_scaling: 1.0,
+        interpolated_from: None,
+        mirrored: false,
+    };
+    let file = temp("half.bin");
+    write(&file, &half, &sol).unwrap();
+    let m = read(&file, &full).unwrap();
+    assert!(m.mirrored && m.interpolated_from == Some(n));
+    assert_eq!(m.x.len(), full.n_variables());
+    assert_eq!(m.x[m.x.len() - 1], 2.0 * x[last]);
+    // Multipliers: the point rows' and bounds' halved.
+    assert_eq!((m.multipliers.lambda[0], m.multipliers.z_lower[0], m.multipliers.z_upper[0]), (0.25, 0.125, 0.375));
+
+    let (mut gh, mut gf) = (vec![0.0; half.n_constraints()], vec![0.0; full.n_constraints()]);
+    half.constraints(&x, &mut gh);
+    full.constraints(&m.x, &mut gf);
+    let partner_row = |r: usize| -> (usize, f64) {
+        if r < l.nq {
+            let (src, sign) = map[l.q(r)];
+            (src - l.q(0), sign)
+        } else if r < nc {
+            let k = (r - l.nq) % l.nm;
+            (r - k + map[l.a(k)].0 - l.a(0), 1.0)
+        } else {
+            let (src, sign) = map[r - nc];
+            (nc + src, sign)
+        }
+    };
+    let per = nc + ns;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()));
+    for c in 0..3 * n {
+        for r in 0..per {
+            let (first, second) = (gf[c * per + r], gf[(c + 3 * n) * per + r]);
+            assert!(close(first, gh[c * per + r]), "point {c} row {r}: {first} vs {}", gh[c * per + r]);
+            let (src, sign) = partner_row(r);
+            assert!(close(second, sign * gh[c * per + src]), "point {} row {r}: {second} vs {}", c + 3 * n, sign * gh[c * per + src]);
+        }
+    }
+    // Periodicity (every state but the forward coordinate), then the speed.
+    let (ph, pf) = (3 * n * per, 6 * n * per);
+    let states: Vec<usize> = (0..ns).filter(|&i| i != fx).collect();
+    for (k, &i) in states.iter().enumerate() {
+        let (src, sign) = map[i];
+        let j = states.iter().position(|&s| s == src).unwrap();
+        assert!(close(gf[pf + k], sign * gh[ph + j]), "periodicity of state {i}: {} vs {}", gf[pf + k], sign * gh[ph + j]);
+    }
+    assert!(close(gf[pf + ns - 1], 2.0 * gh[ph + ns - 1]), "speed: {} vs {}", gf[pf + ns - 1], gh[ph + ns - 1]);
+    let (jh, jf) = (half.objective(&x), full.objective(&m.x));
+    assert!(close(jf, jh), "objective {jf} vs {jh}");
 }

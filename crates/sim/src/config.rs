@@ -327,6 +327,9 @@ fn resolve_solve(t: &IpoptSection, c: &Check) -> Result<SolveSettings, FormatErr
     if let Some(b) = t.carry_inertia_correction {
         ip.carry_inertia_correction = b;
     }
+    if let Some(b) = t.quasi_random_half_cycle {
+        ip.quasi_random_half_cycle = b;
+    }
     if let Some(v) = t.divergence_dual_infeasibility {
         ip.divergence.0 = c.positive(v, "ipopt.divergence_dual_infeasibility")?;
     }
@@ -556,6 +559,7 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         objective_scaling: Some(if ip.predsim_objective_scaling { ObjectiveScaling::Predsim } else { ObjectiveScaling::Ipopt }),
         log: ip.log.then_some(true),
         carry_inertia_correction: ip.carry_inertia_correction.then_some(true),
+        quasi_random_half_cycle: ip.quasi_random_half_cycle.then_some(true),
         mesh_continuation: (!ip.mesh_continuation.is_empty()).then(|| ip.mesh_continuation.clone()),
         mesh_continuation_hessian: (!ip.coarse_exact_hessian.is_empty())
             .then(|| PerStage::Each(ip.coarse_exact_hessian.iter().map(|&e| hessian(e)).collect())),

@@ -33,11 +33,14 @@ pub fn predsim_export_of(guess: &str) -> Option<PathBuf> {
     (p.is_dir() && !p.join("solution.bin").exists() && p.join("kinematics_rad.csv").is_file()).then(|| p.to_path_buf())
 }
 
+/// The `--guess` value of PredSim's quasi-random guess.
+pub const QUASI_RANDOM: &str = "quasi-random";
+
 /// The guess a `--guess` value names: "quasi-random", an earlier solution
 /// (its variables and multipliers are read when the problem is built), or a
 /// motion file (.mot/.sto).
 pub fn load_guess(guess: &str) -> Result<Guess, SimError> {
-    if guess == "quasi-random" || predsim_export_of(guess).is_some() {
+    if guess == QUASI_RANDOM || predsim_export_of(guess).is_some() {
         // A PredSim export replaces the guess once the problem is built.
         Ok(Guess::QuasiRandom)
     } else if let Some(file) = solution_file_of(guess) {
@@ -71,7 +74,9 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     let warm = match solution_file_of(job.guess) {
         Some(file) => {
             let sol = predgait_ocp::solution_file::read(&file, &nlp).map_err(SimError::Problem)?;
-            if let Some(n_old) = sol.interpolated_from {
+            if sol.mirrored {
+                note(&format!("{}: half-cycle solution mirrored into a full cycle on {} intervals", file.display(), s.mesh_intervals));
+            } else if let Some(n_old) = sol.interpolated_from {
                 note(&format!("{}: solution on {n_old} intervals, interpolated onto {}", file.display(), s.mesh_intervals));
             }
             nlp.guess = sol.x.clone();
@@ -124,8 +129,9 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
         // Continuing a solution: the factor its solve had, rescaled on
         // another mesh (the gradient's entries scale with the interval length).
         objective_scaling = match &warm {
-            Some(sol) => sol.objective_scaling * sol.interpolated_from.map_or(1.0, |n| n as f64 / s.mesh_intervals as f64),
-            None => {
+            Some(sol) if !sol.mirrored => sol.objective_scaling * sol.interpolated_from.map_or(1.0, |n| n as f64 / s.mesh_intervals as f64),
+            // A new problem's start (a guess, a mirrored half cycle): its own.
+            _ => {
                 let start = nlp.guess.clone();
                 predgait_ocp::solve::predsim_objective_scaling(&mut nlp, &start)
             }
@@ -163,7 +169,8 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     // Interrupted: keep the best iterate seen.
     let x = if r.status.is_success() { r.x.clone() } else { r.best_x.clone().or(r.last_iterate.clone()).unwrap_or(r.x.clone()) };
     // IPOPT's final primal–dual point (also when stopped), to continue from.
-    let solution = predgait_ocp::solution_file::Solution { x: r.x.clone(), multipliers, objective_scaling, interpolated_from: None };
+    let solution =
+        predgait_ocp::solution_file::Solution { x: r.x.clone(), multipliers, objective_scaling, interpolated_from: None, mirrored: false };
     predgait_ocp::solution_file::write(&out.join("solution.bin"), &nlp, &solution).map_err(SimError::Problem)?;
     let tr = trajectories(&nlp, &x);
     write_trajectories(&nlp, &tr, out).map_err(|e| SimError::io(out, e))?;

@@ -5,7 +5,7 @@
 use crate::error::SimError;
 use crate::executor::Executor;
 use crate::job::Job;
-use crate::mesh_solve::{load_guess, solve_on_mesh, stopped_by_watch};
+use crate::mesh_solve::{load_guess, solve_on_mesh, stopped_by_watch, QUASI_RANDOM};
 use crate::output_folder::OutputFolder;
 use crate::personalization::PersonalizationChoice;
 use crate::progress::Progress;
@@ -164,21 +164,28 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
     let fine = ip.fine_stage();
     let mut from = job.guess.to_string();
     let mut stages = Vec::new();
+    // The quasi-random guess is the same on both sides: its first stage may
+    // solve a half cycle, mirrored into a full one for the next stage (a
+    // guess from data keeps its own left and right).
+    let half_first = ip.quasi_random_half_cycle && job.guess == QUASI_RANDOM && !job.settings.half_cycle;
     for (stage, &n) in ip.mesh_continuation.iter().enumerate() {
         // A stage is coarser than the problem's mesh or it is left out (a
         // strategy's stages, a problem solved on a coarse mesh itself).
         if n >= job.settings.mesh_intervals {
             continue;
         }
-        let coarse_ip = ip.coarse_stage(stage);
-        let coarse = SimulationSettings { mesh_intervals: n, ..job.settings.clone() };
+        let half = half_first && stages.is_empty();
+        let coarse_ip = if half { ip.half_cycle_stage() } else { ip.coarse_stage(stage) };
+        let coarse = SimulationSettings { mesh_intervals: n, half_cycle: half || job.settings.half_cycle, ..job.settings.clone() };
         let dir = job.out.join(format!("mesh-{n}"));
         if !job.quiet {
-            progress.note(&format!("mesh continuation: {n} intervals into {}", dir.display()));
+            let cycle = if half { " (half gait cycle)" } else { "" };
+            progress.note(&format!("mesh continuation: {n} intervals{cycle} into {}", dir.display()));
         }
         let v = exec.solve(&job.with(&coarse, &coarse_ip, &from, &dir), &format!("[mesh {n}] "), progress)?;
         stages.push(StageOutcome {
             mesh_intervals: n,
+            half_cycle: half,
             folder: format!("mesh-{n}"),
             status: v.status.clone(),
             iterations: v.iterations,

@@ -27,6 +27,10 @@ pub struct SolveSettings {
     /// Coarser meshes solved first, each from the previous solution (the
     /// first from the guess), the problem's mesh last from the finest.
     pub mesh_continuation: Vec<usize>,
+    /// A quasi-random guess's first coarse stage is a half gait cycle
+    /// ([`SolveSettings::half_cycle_stage`]), whose solution mirrored into a
+    /// full cycle starts the next stage (a full-cycle problem only).
+    pub quasi_random_half_cycle: bool,
     /// The coarse stages' Hessian: one for all, or one per stage (empty: as
     /// `exact_hessian`).
     pub coarse_exact_hessian: Vec<bool>,
@@ -62,6 +66,7 @@ impl Default for SolveSettings {
             carry_inertia_correction: false,
             predsim_objective_scaling: false,
             mesh_continuation: Vec::new(),
+            quasi_random_half_cycle: false,
             coarse_exact_hessian: Vec::new(),
             coarse_tol: None,
             coarse_options: Vec::new(),
@@ -79,7 +84,23 @@ impl SolveSettings {
             coarse_exact_hessian: Vec::new(),
             coarse_tol: None,
             coarse_options: Vec::new(),
+            quasi_random_half_cycle: false,
             ..self.clone()
+        }
+    }
+
+    /// The settings of a quasi-random guess's half-cycle first stage:
+    /// PredSim's (IPOPT's limited-memory Hessian, its gradient-based
+    /// objective scaling, no other options). From BCN_CP1's quasi-random
+    /// guess this stage walks (cycle 1.12 s) where the coarse stages'
+    /// options make it shuffle (cycle 0.78 s); docs/benchmarks.md.
+    pub fn half_cycle_stage(&self) -> SolveSettings {
+        SolveSettings {
+            exact_hessian: false,
+            predsim_objective_scaling: false,
+            carry_inertia_correction: false,
+            options: Vec::new(),
+            ..self.fine_stage()
         }
     }
 

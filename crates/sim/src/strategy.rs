@@ -17,6 +17,7 @@ pub struct Strategy {
     pub predsim_objective_scaling: bool,
     pub carry_inertia_correction: bool,
     pub mesh_continuation: Vec<usize>,
+    pub quasi_random_half_cycle: bool,
     pub coarse_exact_hessian: Vec<bool>,
     /// The problem's mesh's options.
     pub options: Vec<(String, OptionValue)>,
@@ -42,6 +43,7 @@ impl Strategy {
             predsim_objective_scaling: false,
             carry_inertia_correction: false,
             mesh_continuation: Vec::new(),
+            quasi_random_half_cycle: false,
             coarse_exact_hessian: Vec::new(),
             options: Vec::new(),
             coarse_options: Vec::new(),
@@ -75,6 +77,7 @@ impl Strategy {
             predsim_objective_scaling: true,
             carry_inertia_correction: true,
             mesh_continuation: vec![10],
+            quasi_random_half_cycle: false,
             coarse_exact_hessian: vec![false],
             options: vec![
                 ("adaptive_mu_globalization".into(), s("kkt-error")),
@@ -111,7 +114,13 @@ impl Strategy {
     /// instead of 41); docs/benchmarks.md.
     pub fn two_d() -> Strategy {
         let three_d = Strategy::three_d();
-        Strategy { name: StrategyName::TwoD, mesh_continuation: vec![10, 25], coarse_exact_hessian: vec![false, true], ..three_d }
+        Strategy {
+            name: StrategyName::TwoD,
+            mesh_continuation: vec![10, 25],
+            quasi_random_half_cycle: true,
+            coarse_exact_hessian: vec![false, true],
+            ..three_d
+        }
     }
 
     /// Set this strategy's values on `ip`.
@@ -120,6 +129,7 @@ impl Strategy {
         ip.predsim_objective_scaling = self.predsim_objective_scaling;
         ip.carry_inertia_correction = self.carry_inertia_correction;
         ip.mesh_continuation = self.mesh_continuation.clone();
+        ip.quasi_random_half_cycle = self.quasi_random_half_cycle;
         ip.coarse_exact_hessian = self.coarse_exact_hessian.clone();
         ip.options = self.options.clone();
         ip.coarse_options = self.coarse_options.iter().map(|(k, v)| (k.clone(), vec![v.clone()])).collect();

@@ -3,9 +3,9 @@
 //! solution.bin). The work is predgait-sim's.
 
 use predgait_ocp::setup::SimulationSettings;
-use predgait_sim::executor::ChildProcess;
+use predgait_sim::executor::{ChildProcess, InProcess};
 use predgait_sim::personalization::{apply_personalization, PersonalizationChoice};
-use predgait_sim::progress::Console;
+use predgait_sim::progress::{Console, Supervised};
 use predgait_sim::{Simulation, SolveSettings};
 use std::path::PathBuf;
 
@@ -50,6 +50,11 @@ pub struct SimulateArgs {
     /// Replace the contents of a non-empty --out folder (otherwise refused)
     #[arg(long)]
     pub force: bool,
+    /// Run by a supervising predgait (ChildProcess): solve in this process,
+    /// report each IPOPT iteration on standard error, leave the outcome line
+    /// to the parent
+    #[arg(long, hide = true)]
+    pub supervised: bool,
 }
 
 pub fn run(args: &SimulateArgs) -> Result<crate::cli::Outcome, String> {
@@ -96,6 +101,10 @@ pub fn run(args: &SimulateArgs) -> Result<crate::cli::Outcome, String> {
     let n_guesses = guesses.len();
     let sim =
         Simulation { model, settings, solve, guesses, out: args.out.clone(), jobs, personalization, quiet: args.quiet, force: args.force };
+    if args.supervised {
+        let summary = sim.run(&InProcess, &Supervised).map_err(|e| e.to_string())?;
+        return Ok(if summary.converged { crate::cli::Outcome::Done } else { crate::cli::Outcome::NotConverged });
+    }
     let summary = sim.run(&ChildProcess::current().map_err(|e| e.to_string())?, &Console).map_err(|e| e.to_string())?;
     if let Some(g) = &summary.selected_guess {
         let k = sim.guesses.iter().position(|x| x == g).map_or(0, |i| i + 1);

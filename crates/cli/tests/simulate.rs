@@ -63,6 +63,9 @@ fn check_outputs(dir: &std::path::Path, n_mesh: usize) {
     predgait_osim::read_storage(&dir.join("muscles.sto")).unwrap();
     let settings = std::fs::read_to_string(dir.join("settings.toml")).unwrap();
     assert!(settings.contains(&format!("mesh_intervals = {n_mesh}")));
+    // The stall watchdog's settings repeat too; the supervised child's folder is gone.
+    assert!(settings.contains("stall_factor = ") && settings.contains("stall_min_seconds = "), "{settings}");
+    assert!(!dir.join(".predgait-solve").exists());
 }
 
 #[test]
@@ -528,4 +531,48 @@ fn written_settings(dir: &std::path::Path) -> predgait_formats::SimConfig {
     let file = dir.join("settings.toml");
     let text = std::fs::read_to_string(&file).unwrap();
     predgait_formats::SimConfig::parse(&text, &file.display().to_string()).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+/// The stall watchdog on a real solve: with `[ipopt] stall_min_seconds` and
+/// `stall_factor` far below one iteration's time, the supervised child is
+/// killed in its first iterations and the run reported as not converged
+/// (exit 3), summary.json saying "Stalled: …" with the settings behind it;
+/// a coarse stage killed so ends the guess there.
+#[test]
+fn a_stalled_solve_is_killed_and_reported_not_converged() {
+    let dir = std::env::temp_dir().join(format!("predgait-sim-stall-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("stall.toml");
+    let rule = "stall_factor = 0.001\nstall_min_seconds = 0.001\n";
+    for (text, stalled_in) in [(format!("[ipopt]\n{rule}"), None), (format!("[ipopt]\nmesh_continuation = [3]\n{rule}"), Some("mesh-3"))] {
+        std::fs::write(&cfg, &text).unwrap();
+        let out = dir.join("out");
+        let (code, err) = simulate(&[
+            "--config",
+            cfg.to_str().unwrap(),
+            "--mesh",
+            "4",
+            "--max-iter",
+            "300",
+            "--quiet",
+            "--force",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, NOT_CONVERGED, "{text}: {err}");
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["converged"], false);
+        let status = s["status"].as_str().unwrap();
+        assert!(status.starts_with("Stalled: iteration ") && status.contains("ipopt.stall_factor = 0.001"), "{status}");
+        assert!(s["objective"].is_null(), "{s}");
+        // The settings the killed child was given stay in its folder.
+        let folder = stalled_in.map_or(out.clone(), |stage| out.join(stage));
+        assert!(folder.join("settings.toml").is_file() && !folder.join(".predgait-solve").exists());
+        if let Some(stage) = stalled_in {
+            assert!(status.ends_with("(on the 3-interval stage; the 4-interval problem not solved)"), "{status}");
+            assert!(out.join(stage).join("summary.json").is_file());
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

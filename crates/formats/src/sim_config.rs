@@ -295,6 +295,16 @@ pub struct IpoptSection {
     /// Stop a solve (each mesh stage) after this many seconds of wall time.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_limit: Option<f64>,
+    /// A solve run by a child process is killed as stalled when no
+    /// iteration has ended for this many times its longest iteration ...
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stall_factor: Option<f64>,
+    /// ... or for this many seconds, whichever is longer ...
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stall_min_seconds: Option<f64>,
+    /// ... or, before its first iteration, for this many seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stall_startup_seconds: Option<f64>,
     /// Any other IPOPT option by name, over the strategy's.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub options: BTreeMap<String, toml::Value>,

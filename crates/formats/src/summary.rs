@@ -79,10 +79,12 @@ pub struct Summary {
     pub guesses: Vec<GuessOutcome>,
 }
 
-/// Right and left.
+/// Right and left (NaN, written as `null`, for a solve with no solution).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sides {
+    #[serde(with = "nullable")]
     pub r: f64,
+    #[serde(with = "nullable")]
     pub l: f64,
 }
 
@@ -127,6 +129,39 @@ impl Summary {
     /// Write `path` (pretty-printed JSON).
     pub fn write(&self, path: &Path) -> std::io::Result<()> {
         std::fs::write(path, serde_json::to_string_pretty(self).expect("a summary is JSON-representable"))
+    }
+
+    /// The summary of a solve that ended without a solution to report (a
+    /// solver process killed before it wrote one): not converged, `status`
+    /// saying why, every figure of the solution NaN (`null`) and no
+    /// iterations or problem size known.
+    pub fn without_solution(status: String, speed: f64, guess: String, solve_seconds: f64) -> Summary {
+        Summary {
+            converged: false,
+            status,
+            iterations: 0,
+            objective: f64::NAN,
+            cost_terms: BTreeMap::new(),
+            speed,
+            gait_cycle_duration: f64::NAN,
+            stride_length: f64::NAN,
+            stance_percent: Sides { r: f64::NAN, l: f64::NAN },
+            cost_of_transport: f64::NAN,
+            cost_of_transport_muscles: f64::NAN,
+            solve_seconds,
+            evaluation_seconds: 0.0,
+            n_variables: 0,
+            n_constraints: 0,
+            guess,
+            objective_scaling: 1.0,
+            s1: 1.0,
+            s4: 1.0,
+            largest_dual_residuals: Vec::new(),
+            mesh_continuation: Vec::new(),
+            total_solve_seconds: None,
+            selected_guess: None,
+            guesses: Vec::new(),
+        }
     }
 
     /// The seed's rule among several solves: the converged one with the
@@ -228,6 +263,18 @@ mod tests {
         });
         let back: Summary = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
         assert_eq!(back, s);
+    }
+
+    #[test]
+    fn a_summary_without_a_solution_is_written_with_nulls_and_read_back() {
+        let s = Summary::without_solution("Stalled: killed".into(), 1.2, "quasi-random".into(), 130.0);
+        let text = serde_json::to_string(&s).unwrap();
+        assert!(text.contains("\"stance_percent\":{\"r\":null,\"l\":null}"), "{text}");
+        let back: Summary = serde_json::from_str(&text).unwrap();
+        assert!(!back.converged && back.objective.is_nan() && back.stance_percent.r.is_nan() && back.cost_of_transport.is_nan());
+        assert_eq!((back.status.as_str(), back.solve_seconds, back.speed), ("Stalled: killed", 130.0, 1.2));
+        // Not converged and no objective: never selected over a solve with one.
+        assert_eq!(Summary::select(&[back, summary(false, 7.0)]), Some(1));
     }
 
     #[test]

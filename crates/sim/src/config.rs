@@ -337,6 +337,15 @@ fn resolve_solve(t: &IpoptSection, c: &Check) -> Result<SolveSettings, FormatErr
     if let Some(v) = t.time_limit {
         ip.time_limit = Some(c.positive(v, "ipopt.time_limit")?);
     }
+    if let Some(v) = t.stall_factor {
+        ip.stall.factor = c.positive(v, "ipopt.stall_factor")?;
+    }
+    if let Some(v) = t.stall_min_seconds {
+        ip.stall.min_seconds = c.positive(v, "ipopt.stall_min_seconds")?;
+    }
+    if let Some(v) = t.stall_startup_seconds {
+        ip.stall.startup_seconds = c.positive(v, "ipopt.stall_startup_seconds")?;
+    }
     if let Some(stages) = &t.mesh_continuation {
         ip.mesh_continuation = stages.iter().map(|&n| c.mesh(n, "ipopt.mesh_continuation")).collect::<Result<_, _>>()?;
     }
@@ -564,6 +573,9 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         divergence_dual_infeasibility: Some(ip.divergence.0),
         divergence_iterations: Some(ip.divergence.1),
         time_limit: ip.time_limit,
+        stall_factor: Some(ip.stall.factor),
+        stall_min_seconds: Some(ip.stall.min_seconds),
+        stall_startup_seconds: Some(ip.stall.startup_seconds),
         options: ip.options.iter().map(|(k, v)| (k.clone(), toml_value(v))).collect(),
         mesh_continuation_options: ip
             .coarse_options
@@ -707,6 +719,9 @@ mod tests {
             ("[weights]\ns4 = -2.0\n", "weights.s4"),
             ("[ipopt]\ntol = 0.0\n", "ipopt.tol"),
             ("[ipopt]\nmax_iter = -3\n", "ipopt.max_iter"),
+            ("[ipopt]\nstall_factor = 0.0\n", "ipopt.stall_factor"),
+            ("[ipopt]\nstall_min_seconds = -5.0\n", "ipopt.stall_min_seconds"),
+            ("[ipopt]\nstall_startup_seconds = inf\n", "ipopt.stall_startup_seconds"),
             (
                 "[ipopt]\nmesh_continuation = [10, 20]\nmesh_continuation_hessian = [\"exact\", \"exact\", \"exact\"]\n",
                 "ipopt.mesh_continuation_hessian",
@@ -722,6 +737,19 @@ mod tests {
             assert_eq!(e.field, key, "{text}: {e}");
             assert!(e.to_string().starts_with("SIM.toml: "), "{e}");
         }
+    }
+
+    #[test]
+    fn the_stall_rule_is_read_and_written_back() {
+        let (_, plain) = resolve_text("").unwrap();
+        assert_eq!(plain.stall, crate::solve_settings::STALL);
+        let (s, ip) = resolve_text("[ipopt]\nstall_factor = 20.0\nstall_min_seconds = 30\nstall_startup_seconds = 90.5\n").unwrap();
+        assert_eq!(ip.stall, crate::solve_settings::StallRule { factor: 20.0, min_seconds: 30.0, startup_seconds: 90.5 });
+        let text = settings_toml(&s, &ip, Path::new("m.osim"), "quasi-random");
+        assert!(text.contains("stall_factor = 20.0"), "{text}");
+        assert_eq!(resolve_text(&text).unwrap().1, ip);
+        let e = resolve_text("[ipopt]\nstall_factor = -2.0\n").unwrap_err().to_string();
+        assert!(e.contains("ipopt.stall_factor") && e.contains("-2"), "{e}");
     }
 
     /// Over PredSim's table, settings.toml writes only the config's own rows,

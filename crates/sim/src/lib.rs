@@ -11,6 +11,7 @@
 //!   [`executor`] (this process, or child `predgait simulate` processes);
 //! - [`evaluate`]: the problem's cost and physics at a given trajectory
 //!   (predgait's or PredSim's), compared with PredSim's own figures;
+//! - [`stall`]: the watchdog that kills a child's solve stuck in one iteration;
 //! - [`progress`]: where the progress lines go.
 //!
 //! ```no_run
@@ -44,6 +45,7 @@ mod plot;
 pub mod progress;
 pub mod simulate;
 pub mod solve_settings;
+pub mod stall;
 pub mod strategy;
 
 pub use error::SimError;

@@ -7,6 +7,7 @@ use crate::config::settings_toml;
 use crate::error::SimError;
 use crate::job::Job;
 use crate::progress::Progress;
+use crate::stall::{Report, STALLED};
 use crate::SolveSettings;
 use predgait_formats::summary::{DualResidual, Sides};
 use predgait_formats::Summary;
@@ -149,9 +150,11 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
             let r = if it.restoration { "r" } else { " " };
             note(&format!("{:5}{r}{:14.6e} {:10.2e} {:10.2e} {:6.1}s", it.iter, it.objective, it.inf_pr, it.inf_du, it.elapsed));
         }
+        progress.solve_report(Report::Iteration(it.iter));
         watch.go_on(it.inf_du, it.elapsed)
     })
     .map_err(SimError::Solver)?;
+    progress.solve_report(Report::End);
     if let Some(why) = &watch.stopped {
         note(&format!("stopped: {why}"));
     }
@@ -231,9 +234,10 @@ pub const DIVERGED: &str = "Diverged:";
 pub const TIME_LIMIT: &str = "Time limit:";
 
 /// Whether a solve's status says [`SolveWatch`] stopped it (diverged, or
-/// past its time limit): its last point is no start for another solve.
+/// past its time limit) or its supervisor killed it as stalled
+/// ([`crate::stall`]): its last point is no start for another solve.
 pub fn stopped_by_watch(status: &str) -> bool {
-    status.starts_with(DIVERGED) || status.starts_with(TIME_LIMIT)
+    status.starts_with(DIVERGED) || status.starts_with(TIME_LIMIT) || status.starts_with(STALLED)
 }
 
 /// Stops a solve that diverges (dual infeasibility above a threshold for
@@ -302,5 +306,7 @@ mod tests {
         assert!(w.go_on(1.0, 99.0));
         assert!(!w.go_on(1.0, 101.0));
         assert!(stopped_by_watch(w.stopped.as_ref().unwrap()) && w.stopped.as_ref().unwrap().starts_with(TIME_LIMIT), "{:?}", w.stopped);
+        assert!(stopped_by_watch("Stalled: iteration 40 still running after 900 s"));
+        assert!(!stopped_by_watch("Maximum_Iterations_Exceeded"));
     }
 }

@@ -5,7 +5,7 @@
 use crate::error::SimError;
 use crate::executor::Executor;
 use crate::job::Job;
-use crate::mesh_solve::{load_guess, solve_on_mesh, stopped_by_watch};
+use crate::mesh_solve::{load_guess, stopped_by_watch};
 use crate::output_folder::OutputFolder;
 use crate::personalization::PersonalizationChoice;
 use crate::progress::Progress;
@@ -56,7 +56,7 @@ impl Simulation {
         self.out.join(format!("guess-{}", i + 1))
     }
 
-    /// Solve: one guess here (its coarse stages by `exec`), several each by
+    /// Solve: one guess here (each of its solves by `exec`), several each by
     /// `exec` into `out/guess-K/` (`jobs` at a time), the selected solve's
     /// files copied into `out`. Returns the summary written to
     /// `out/summary.json`. The results appear in `out` when the run ended
@@ -149,8 +149,9 @@ impl Simulation {
 
 /// Solve one guess: on the coarser meshes of its mesh continuation first
 /// (each stage by `exec` into `out/mesh-N/`, each from the previous
-/// solution, the first from the guess), then here on the problem's mesh from
-/// the last of them; the summary lists the stages and their total time.
+/// solution, the first from the guess), then by `exec` on the problem's mesh
+/// into `out` from the last of them; the summary lists the stages and their
+/// total time.
 pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
     solve_read_guess(job, &load_guess(job.guess)?, exec, progress)
 }
@@ -159,7 +160,7 @@ pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> R
 fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
     let ip = job.solve;
     if ip.mesh_continuation.is_empty() {
-        return solve_on_mesh(job, guess, progress);
+        return exec.solve_on_mesh(job, guess, "", progress);
     }
     let fine = ip.fine_stage();
     let mut from = job.guess.to_string();
@@ -176,7 +177,16 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
         if !job.quiet {
             progress.note(&format!("mesh continuation: {n} intervals into {}", dir.display()));
         }
-        let v = exec.solve(&job.with(&coarse, &coarse_ip, &from, &dir), &format!("[mesh {n}] "), progress)?;
+        let stage_job = job.with(&coarse, &coarse_ip, &from, &dir);
+        // The first stage from the guess read, the others from the stage before (read by the solve).
+        let stage_guess = if stages.is_empty() { guess } else { &Guess::QuasiRandom };
+        let v = exec.solve_on_mesh(&stage_job, stage_guess, &format!("[mesh {n}] "), progress)?;
+        if !job.quiet {
+            progress.note(&format!(
+                "mesh continuation: {n} intervals: {} after {} iterations, {:.1} s",
+                v.status, v.iterations, v.solve_seconds
+            ));
+        }
         stages.push(StageOutcome {
             mesh_intervals: n,
             folder: format!("mesh-{n}"),
@@ -184,8 +194,8 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
             iterations: v.iterations,
             solve_seconds: v.solve_seconds,
         });
-        // A stage stopped for diverging or for its time is no start for the
-        // next: the guess ends there, not converged, saying where.
+        // A stage stopped for diverging, for its time or as stalled is no
+        // start for the next: the guess ends there, not converged, saying where.
         if stopped_by_watch(&v.status) {
             let mut summary = v;
             summary.converged = false;
@@ -203,7 +213,7 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
     if !job.quiet {
         progress.note(&format!("mesh continuation: {} intervals from {from}", job.settings.mesh_intervals));
     }
-    let mut summary = solve_on_mesh(&job.with(job.settings, &fine, &from, job.out), &Guess::QuasiRandom, progress)?;
+    let mut summary = exec.solve_on_mesh(&job.with(job.settings, &fine, &from, job.out), &Guess::QuasiRandom, "", progress)?;
     summary.total_solve_seconds = Some(stages.iter().map(|s| s.solve_seconds).sum::<f64>() + summary.solve_seconds);
     summary.guess = job.guess.to_string();
     summary.mesh_continuation = stages;
@@ -225,7 +235,7 @@ mod tests {
     use crate::progress::Progress;
     use crate::solve_settings::SolveSettings;
     use predgait_formats::Summary;
-    use predgait_ocp::setup::SimulationSettings;
+    use predgait_ocp::setup::{Guess, SimulationSettings};
     use std::sync::Mutex;
 
     /// Answers every coarse stage with `status`, recording the meshes asked for.
@@ -245,6 +255,10 @@ mod tests {
             );
             Ok(serde_json::from_str(&text).unwrap())
         }
+
+        fn solve_on_mesh(&self, job: &Job, _guess: &Guess, label: &str, progress: &dyn Progress) -> Result<Summary, SimError> {
+            self.solve(job, label, progress)
+        }
     }
 
     struct Silent;
@@ -254,32 +268,38 @@ mod tests {
     }
 
     #[test]
-    fn a_diverged_coarse_stage_ends_the_guess_and_stages_not_coarser_are_left_out() {
+    fn a_diverged_or_stalled_coarse_stage_ends_the_guess_and_stages_not_coarser_are_left_out() {
         let dir = std::env::temp_dir().join(format!("predgait-stages-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let settings = SimulationSettings { mesh_intervals: 25, ..Default::default() };
-        // 30 and 25 are not coarser than the problem's 25 intervals; 10 diverges, so 20 is never asked.
+        // 30 and 25 are not coarser than the problem's 25 intervals; 10 is stopped, so 20 is never asked.
         let solve = SolveSettings { mesh_continuation: vec![30, 10, 25, 20], ..Default::default() };
-        let exec = Stages { status: "Diverged: dual infeasibility above 1e10 for 100 iterations in a row", asked: Mutex::new(Vec::new()) };
-        let job = Job {
-            model: "no-model.osim".as_ref(),
-            settings: &settings,
-            solve: &solve,
-            guess: "quasi-random",
-            out: &dir,
-            personalization: None,
-            quiet: true,
-        };
-        let s = solve_guess(&job, &exec, &Silent).unwrap();
-        assert_eq!(*exec.asked.lock().unwrap(), vec![10]);
-        assert!(!s.converged);
-        assert!(
-            s.status.starts_with("Diverged:") && s.status.ends_with("(on the 10-interval stage; the 25-interval problem not solved)"),
-            "{}",
-            s.status
-        );
-        assert_eq!(s.mesh_continuation.len(), 1);
-        assert_eq!(Summary::read(&dir.join("summary.json")).unwrap().status, s.status);
+        for status in [
+            "Diverged: dual infeasibility above 1e10 for 100 iterations in a row",
+            "Stalled: iteration 12 still running after 900 s (the longest before: 2.0 s, iteration 3); killed",
+        ] {
+            let exec = Stages { status, asked: Mutex::new(Vec::new()) };
+            let job = Job {
+                model: "no-model.osim".as_ref(),
+                settings: &settings,
+                solve: &solve,
+                guess: "quasi-random",
+                out: &dir,
+                personalization: None,
+                quiet: true,
+            };
+            let s = solve_guess(&job, &exec, &Silent).unwrap();
+            assert_eq!(*exec.asked.lock().unwrap(), vec![10]);
+            assert!(!s.converged);
+            let reason = status.split(':').next().unwrap();
+            assert!(
+                s.status.starts_with(reason) && s.status.ends_with("(on the 10-interval stage; the 25-interval problem not solved)"),
+                "{}",
+                s.status
+            );
+            assert_eq!(s.mesh_continuation.len(), 1);
+            assert_eq!(Summary::read(&dir.join("summary.json")).unwrap().status, s.status);
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -41,7 +41,35 @@ pub struct SolveSettings {
     /// Wall-time limit (s) of one IPOPT solve; stopped and reported as not
     /// converged when reached.
     pub time_limit: Option<f64>,
+    /// When a solve run by a child process counts as stalled (one iteration
+    /// that does not return) and is killed; [`crate::stall`].
+    pub stall: StallRule,
 }
+
+/// A solve run by a child process is stalled when no IPOPT iteration has
+/// ended for longer than max(`min_seconds`, `factor` × its longest
+/// iteration so far), or, before its first iteration, for longer than
+/// `startup_seconds` (model, problem and IPOPT set-up).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StallRule {
+    pub factor: f64,
+    pub min_seconds: f64,
+    pub startup_seconds: f64,
+}
+
+/// The default stall rule: factor 50, at least 120 s, 600 s to start. An
+/// exact-Hessian iteration of the 100-interval 2D problem takes ~0.5 s (up
+/// to ~1 s on a shared machine), a 3D one a few seconds, a limited-memory
+/// one 0.05–0.1 s; iteration times within one solve vary by a factor of
+/// ~10 (restoration, inertia corrections). So 50 × the longest leaves a
+/// slow iteration of a healthy solve room (2D exact: 25–50 s allowed, 3D:
+/// minutes), and 120 s keeps limited-memory solves, whose longest
+/// iteration is well under a second, from being killed by a brief pause
+/// of a loaded machine. Before the first iteration the child loads the
+/// model, builds the problem (sparsity, colouring, the exact Hessian's
+/// structure) and starts IPOPT: seconds for 2D, up to a minute or two for
+/// the 3D models; 600 s leaves room for a machine shared with others.
+pub const STALL: StallRule = StallRule { factor: 50.0, min_seconds: 120.0, startup_seconds: 600.0 };
 
 /// The default divergence rule: inf_du above 1e10 for 100 iterations. A
 /// converging PredSim-type solve has inf_du below ~1e4 after its first
@@ -67,6 +95,7 @@ impl Default for SolveSettings {
             coarse_options: Vec::new(),
             divergence: DIVERGENCE,
             time_limit: None,
+            stall: STALL,
         }
     }
 }

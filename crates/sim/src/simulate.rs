@@ -5,7 +5,7 @@
 use crate::error::SimError;
 use crate::executor::Executor;
 use crate::job::Job;
-use crate::mesh_solve::{load_guess, solve_on_mesh, stopped_by_watch, QUASI_RANDOM};
+use crate::mesh_solve::{load_guess, stopped_by_watch, QUASI_RANDOM};
 use crate::output_folder::OutputFolder;
 use crate::personalization::PersonalizationChoice;
 use crate::progress::Progress;
@@ -56,7 +56,7 @@ impl Simulation {
         self.out.join(format!("guess-{}", i + 1))
     }
 
-    /// Solve: one guess here (its coarse stages by `exec`), several each by
+    /// Solve: one guess here (each of its solves by `exec`), several each by
     /// `exec` into `out/guess-K/` (`jobs` at a time), the selected solve's
     /// files copied into `out`. Returns the summary written to
     /// `out/summary.json`. The results appear in `out` when the run ended
@@ -149,8 +149,9 @@ impl Simulation {
 
 /// Solve one guess: on the coarser meshes of its mesh continuation first
 /// (each stage by `exec` into `out/mesh-N/`, each from the previous
-/// solution, the first from the guess), then here on the problem's mesh from
-/// the last of them; the summary lists the stages and their total time.
+/// solution, the first from the guess), then by `exec` on the problem's mesh
+/// into `out` from the last of them; the summary lists the stages and their
+/// total time.
 pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
     solve_read_guess(job, &load_guess(job.guess)?, exec, progress)
 }
@@ -159,7 +160,7 @@ pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> R
 fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
     let ip = job.solve;
     if ip.mesh_continuation.is_empty() {
-        return solve_on_mesh(job, guess, progress);
+        return exec.solve_on_mesh(job, guess, "", progress);
     }
     let fine = ip.fine_stage();
     let mut from = job.guess.to_string();
@@ -182,7 +183,16 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
             let cycle = if half { " (half gait cycle)" } else { "" };
             progress.note(&format!("mesh continuation: {n} intervals{cycle} into {}", dir.display()));
         }
-        let v = exec.solve(&job.with(&coarse, &coarse_ip, &from, &dir), &format!("[mesh {n}] "), progress)?;
+        let stage_job = job.with(&coarse, &coarse_ip, &from, &dir);
+        // The first stage from the guess read, the others from the stage before (read by the solve).
+        let stage_guess = if stages.is_empty() { guess } else { &Guess::QuasiRandom };
+        let v = exec.solve_on_mesh(&stage_job, stage_guess, &format!("[mesh {n}] "), progress)?;
+        if !job.quiet {
+            progress.note(&format!(
+                "mesh continuation: {n} intervals: {} after {} iterations, {:.1} s",
+                v.status, v.iterations, v.solve_seconds
+            ));
+        }
         stages.push(StageOutcome {
             mesh_intervals: n,
             half_cycle: half,
@@ -191,8 +201,8 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
             iterations: v.iterations,
             solve_seconds: v.solve_seconds,
         });
-        // A stage stopped for diverging or for its time is no start for the
-        // next: the guess ends there, not converged, saying where.
+        // A stage stopped for diverging, for its time or as stalled is no
+        // start for the next: the guess ends there, not converged, saying where.
         if stopped_by_watch(&v.status) {
             let mut summary = v;
             summary.converged = false;
@@ -210,7 +220,7 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
     if !job.quiet {
         progress.note(&format!("mesh continuation: {} intervals from {from}", job.settings.mesh_intervals));
     }
-    let mut summary = solve_on_mesh(&job.with(job.settings, &fine, &from, job.out), &Guess::QuasiRandom, progress)?;
+    let mut summary = exec.solve_on_mesh(&job.with(job.settings, &fine, &from, job.out), &Guess::QuasiRandom, "", progress)?;
     summary.total_solve_seconds = Some(stages.iter().map(|s| s.solve_seconds).sum::<f64>() + summary.solve_seconds);
     summary.guess = job.guess.to_string();
     summary.mesh_continuation = stages;
@@ -232,18 +242,27 @@ mod tests {
     use crate::progress::Progress;
     use crate::solve_settings::SolveSettings;
     use predgait_formats::Summary;
-    use predgait_ocp::setup::SimulationSettings;
+    use predgait_ocp::setup::{Guess, SimulationSettings};
     use std::sync::Mutex;
 
-    /// Answers every coarse stage with `status`, recording the meshes asked for.
+    /// Answers every coarse stage with `status`, recording the meshes asked
+    /// for, and the stages' cycles and Hessians.
     struct Stages {
         status: &'static str,
         asked: Mutex<Vec<usize>>,
+        cycles: Mutex<Vec<(bool, bool)>>,
+    }
+
+    impl Stages {
+        fn new(status: &'static str) -> Stages {
+            Stages { status, asked: Mutex::new(Vec::new()), cycles: Mutex::new(Vec::new()) }
+        }
     }
 
     impl Executor for Stages {
         fn solve(&self, job: &Job, _label: &str, _progress: &dyn Progress) -> Result<Summary, SimError> {
             self.asked.lock().unwrap().push(job.settings.mesh_intervals);
+            self.cycles.lock().unwrap().push((job.settings.half_cycle, job.solve.exact_hessian));
             let text = format!(
                 r#"{{"converged": false, "status": "{}", "iterations": 7, "objective": 123.0, "speed": 1.2,
                 "gait_cycle_duration": 1.0, "stride_length": 1.2, "stance_percent": {{"r": 60.0, "l": 60.0}},
@@ -251,6 +270,10 @@ mod tests {
                 self.status
             );
             Ok(serde_json::from_str(&text).unwrap())
+        }
+
+        fn solve_on_mesh(&self, job: &Job, _guess: &Guess, label: &str, progress: &dyn Progress) -> Result<Summary, SimError> {
+            self.solve(job, label, progress)
         }
     }
 
@@ -261,32 +284,81 @@ mod tests {
     }
 
     #[test]
-    fn a_diverged_coarse_stage_ends_the_guess_and_stages_not_coarser_are_left_out() {
+    fn a_diverged_or_stalled_coarse_stage_ends_the_guess_and_stages_not_coarser_are_left_out() {
         let dir = std::env::temp_dir().join(format!("predgait-stages-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let settings = SimulationSettings { mesh_intervals: 25, ..Default::default() };
-        // 30 and 25 are not coarser than the problem's 25 intervals; 10 diverges, so 20 is never asked.
+        // 30 and 25 are not coarser than the problem's 25 intervals; 10 is stopped, so 20 is never asked.
         let solve = SolveSettings { mesh_continuation: vec![30, 10, 25, 20], ..Default::default() };
-        let exec = Stages { status: "Diverged: dual infeasibility above 1e10 for 100 iterations in a row", asked: Mutex::new(Vec::new()) };
+        for status in [
+            "Diverged: dual infeasibility above 1e10 for 100 iterations in a row",
+            "Stalled: iteration 12 still running after 900 s (the longest before: 2.0 s, iteration 3); killed",
+        ] {
+            let exec = Stages::new(status);
+            let job = Job {
+                model: "no-model.osim".as_ref(),
+                settings: &settings,
+                solve: &solve,
+                guess: "quasi-random",
+                out: &dir,
+                personalization: None,
+                quiet: true,
+            };
+            let s = solve_guess(&job, &exec, &Silent).unwrap();
+            assert_eq!(*exec.asked.lock().unwrap(), vec![10]);
+            assert!(!s.converged);
+            let reason = status.split(':').next().unwrap();
+            assert!(
+                s.status.starts_with(reason) && s.status.ends_with("(on the 10-interval stage; the 25-interval problem not solved)"),
+                "{}",
+                s.status
+            );
+            assert_eq!(s.mesh_continuation.len(), 1);
+            assert_eq!(Summary::read(&dir.join("summary.json")).unwrap().status, s.status);
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_quasi_random_guess_starts_on_a_half_cycle_a_motion_keeps_its_sides() {
+        let dir = std::env::temp_dir().join(format!("predgait-half-first-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let motion = dir.join("walk.mot");
+        std::fs::write(&motion, "walk\nversion=1\nnRows=2\nnColumns=2\ninDegrees=yes\nendheader\ntime\tpelvis_tx\n0\t0\n1\t1.2\n").unwrap();
+        let settings = SimulationSettings { mesh_intervals: 100, ..Default::default() };
+        let mut solve = SolveSettings::default();
+        crate::strategy::Strategy::two_d().apply(&mut solve);
+        let motion = motion.display().to_string();
+        for (guess, first) in [("quasi-random", (true, false)), (motion.as_str(), (false, false))] {
+            let exec = Stages::new("Optimal Solution Found");
+            let job = Job {
+                model: "no-model.osim".as_ref(),
+                settings: &settings,
+                solve: &solve,
+                guess,
+                out: &dir,
+                personalization: None,
+                quiet: true,
+            };
+            let s = solve_guess(&job, &exec, &Silent).unwrap();
+            // (half cycle, exact Hessian): the first stage, the 25 intervals, the 100.
+            assert_eq!(*exec.cycles.lock().unwrap(), vec![first, (false, true), (false, true)], "{guess}");
+            assert_eq!(s.mesh_continuation.iter().map(|st| st.half_cycle).collect::<Vec<_>>(), vec![first.0, false], "{guess}");
+        }
+        // A half-cycle problem has nothing to mirror into.
+        let half = SimulationSettings { half_cycle: true, ..settings.clone() };
+        let exec = Stages::new("Optimal Solution Found");
         let job = Job {
             model: "no-model.osim".as_ref(),
-            settings: &settings,
+            settings: &half,
             solve: &solve,
             guess: "quasi-random",
             out: &dir,
             personalization: None,
             quiet: true,
         };
-        let s = solve_guess(&job, &exec, &Silent).unwrap();
-        assert_eq!(*exec.asked.lock().unwrap(), vec![10]);
-        assert!(!s.converged);
-        assert!(
-            s.status.starts_with("Diverged:") && s.status.ends_with("(on the 10-interval stage; the 25-interval problem not solved)"),
-            "{}",
-            s.status
-        );
-        assert_eq!(s.mesh_continuation.len(), 1);
-        assert_eq!(Summary::read(&dir.join("summary.json")).unwrap().status, s.status);
+        solve_guess(&job, &exec, &Silent).unwrap();
+        assert_eq!(*exec.cycles.lock().unwrap(), vec![(true, false), (true, true), (true, true)]);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The 2D problems by solve strategy: PredSim's (limited-memory Hessian on the 100 intervals) and
-# predgait's "2d" (10 intervals limited-memory, 25 exact, 100 exact), with PredSim's 2D CP
+# predgait's "2d" (10 intervals limited-memory, a half cycle from the quasi-random guess; 25
+# exact; 100 exact), with PredSim's 2D CP
 # settings (examples/predsim-cp-2d.toml), one solve at a time; prints a markdown table for
 # docs/benchmarks.md. Needs the release binary and ../shared.
 #
@@ -22,10 +23,10 @@ bcn="$shared/models/cp/BCN_CP1_PredSim.osim"
 ik="$shared/data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot"
 g1018="$shared/models/predsim/gait1018.osim"
 
-config() { # strategy -> config file
-  local f="$out/$1.toml"
-  sed -e "s/^strategy = \"predsim\"/strategy = \"$1\"\ntime_limit = $limit/" -e '/^hessian = /d' \
-    "$root/examples/predsim-cp-2d.toml" >"$f"
+config() { # strategy (2d-full: 2d with the quasi-random guess's stages on the full cycle) -> config file
+  local f="$out/$1.toml" name="${1%-full}" extra=""
+  [[ $1 == *-full ]] && extra="\nquasi_random_half_cycle = false"
+  sed -e "s/^strategy = .*/strategy = \"$name\"\ntime_limit = $limit$extra/" "$root/examples/predsim-cp-2d.toml" >"$f"
   echo "$f"
 }
 
@@ -57,7 +58,8 @@ EOF
 }
 run "BCN_CP1" "$bcn" 1.124 "$ik" "child's IK" predsim
 run "BCN_CP1" "$bcn" 1.124 "$ik" "child's IK" 2d
-# Lost in a shuffling gait on the coarse stages (the table in docs/benchmarks.md); BENCH_QR=1 runs it.
-if [[ ${BENCH_QR:-0} == 1 ]]; then run "BCN_CP1-qr" "$bcn" 1.124 quasi-random "quasi-random" 2d; fi
+run "BCN_CP1-qr" "$bcn" 1.124 quasi-random "quasi-random" predsim
+run "BCN_CP1-qr" "$bcn" 1.124 quasi-random "quasi-random" 2d
 run "gait1018" "$g1018" 1.2 quasi-random "quasi-random" predsim
+run "gait1018" "$g1018" 1.2 quasi-random "quasi-random" 2d-full
 run "gait1018" "$g1018" 1.2 quasi-random "quasi-random" 2d

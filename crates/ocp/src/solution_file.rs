@@ -152,30 +152,15 @@ pub fn mirror_to_full_cycle(sol: &Solution, n_half: usize, nlp: &GaitNlp) -> Res
     let l = nlp.layout;
     let map = crate::setup::half_cycle_periodicity(&nlp.dynamics)?.map;
     let (ns, nu, nc) = (l.n_states(), l.n_controls(), l.n_constraints());
-    // Per control: its mirror image's component and sign, from the states'.
-    let control_map: Vec<(usize, f64)> = (0..nu)
-        .map(|i| {
-            let u = ns + i;
-            let state = if u < l.da(0) {
-                l.q(u - l.qdd(0))
-            } else if u < l.dft(0) {
-                l.a(u - l.da(0))
-            } else if u < l.ea(0) {
-                l.ft(u - l.dft(0))
-            } else {
-                l.aa(u - l.ea(0))
-            };
-            let (src, sign) = map[state];
-            let source = if u < l.da(0) {
-                l.qdd(src - l.q(0))
-            } else if u < l.dft(0) {
-                l.da(src - l.a(0))
-            } else if u < l.ea(0) {
-                l.dft(src - l.ft(0))
-            } else {
-                l.ea(src - l.aa(0))
-            };
-            (source - ns, sign)
+    // Per control: its mirror image's component and sign, from those of the
+    // state of its kind (q̈ ↔ q, ȧ ↔ a, dF̃ᵀ/dt ↔ F̃ᵀ, actuator excitation ↔
+    // its activation), given as the kinds' first indices.
+    let kinds = [(l.qdd(0), l.q(0)), (l.da(0), l.a(0)), (l.dft(0), l.ft(0)), (l.ea(0), l.aa(0))];
+    let control_map: Vec<(usize, f64)> = (ns..ns + nu)
+        .map(|u| {
+            let (control0, state0) = kinds[kinds.iter().rposition(|&(c0, _)| u >= c0).expect("u ≥ q̈'s first index")];
+            let (src, sign) = map[state0 + (u - control0)];
+            (control0 + (src - state0) - ns, sign)
         })
         .collect();
     // Per point row: the dynamics residuals follow their coordinates, the

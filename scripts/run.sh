@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the embedded default model (the registry-shipped
 # gait9dof18musc): a predictive simulation of its gait (examples/demo-gait9.toml:
-# half cycle, 25 mesh intervals, PredSim's quasi-random guess, at most 2000
-# IPOPT iterations) written to out/demo/ (summary.json, kinematics.mot and
+# one gait cycle, 25 mesh intervals, PredSim's quasi-random guess, the 2d
+# strategy) written to out/demo/ (summary.json, kinematics.mot and
 # kinematics.svg, grf.mot, muscles.sto, settings.toml); then the model itself:
 # printed, evaluated at its default state, its MTU-length surrogates fitted.
 # Extra arguments are passed to `predgait simulate`. Installs only what the demo

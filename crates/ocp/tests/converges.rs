@@ -102,8 +102,9 @@ fn solve_and_check(model: &std::path::Path, s: &SimulationSettings, guess: &Gues
     assert!(tf > s.final_time_bounds[0] && tf < s.final_time_bounds[1], "duration {tf} at a bound {:?}", s.final_time_bounds);
 }
 
-/// The README demo's problem (`examples/demo-gait9.toml`, 25 intervals): half
-/// a cycle with left/right symmetry from the quasi-random guess. IPOPT's path
+/// The registry model's half cycle (the README demo's settings before it
+/// solved the full cycle, 25 intervals) with left/right symmetry from the
+/// quasi-random guess. IPOPT's path
 /// from this guess depends on the processor's rounding: on 20 intervals one
 /// processor ends at a local optimum with the half cycle at its 0.9 s upper
 /// bound and twice the objective (docs/benchmarks.md).

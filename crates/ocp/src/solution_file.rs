@@ -185,41 +185,41 @@ pub fn mirror_to_full_cycle(sol: &Solution, n_half: usize, nlp: &GaitNlp) -> Res
         .collect();
     let (points_half, colloc_half) = (3 * n_half + 1, 3 * n_half);
     let fx = l.q(nlp.settings.forward_coordinate);
-    let old_state = |p: usize, i: usize| p * ns + i;
-    let old_control = |c: usize, i: usize| points_half * ns + c * nu + i;
+    // Variable indices: state i at point p, control i at collocation point c
+    // (on a mesh with `points` state points).
+    let state = |p: usize, i: usize| p * ns + i;
+    let control = |points: usize, c: usize, i: usize| points * ns + c * nu + i;
     let n_full = 2 * n_half;
-    let (new_state, new_control) = (|p: usize, i: usize| p * ns + i, |c: usize, i: usize| (3 * n_full + 1) * ns + c * nu + i);
     let n = (3 * n_full + 1) * ns + 3 * n_full * nu + 1;
-    let half_distance = sol.x[old_state(points_half - 1, fx)] - sol.x[old_state(0, fx)];
+    let half_distance = sol.x[state(points_half - 1, fx)] - sol.x[state(0, fx)];
     let (mut x, mut zl, mut zu) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let old = &sol.multipliers;
+    // New variable `v` is old variable `from` times `sign`, plus `shift`; a
+    // negated variable's lower and upper bound multipliers swap.
+    let mut copy = |v: usize, from: usize, sign: f64, shift: f64| {
+        x[v] = sign * sol.x[from] + shift;
+        let (lo, hi) = if sign < 0.0 { (old.z_upper[from], old.z_lower[from]) } else { (old.z_lower[from], old.z_upper[from]) };
+        (zl[v], zu[v]) = (0.5 * lo, 0.5 * hi);
+    };
     for p in 0..=2 * colloc_half {
         for i in 0..ns {
-            let (from, sign, shift) = if p < points_half {
-                (old_state(p, i), 1.0, 0.0)
+            if p < points_half {
+                copy(state(p, i), state(p, i), 1.0, 0.0);
             } else {
                 let (src, sign) = map[i];
-                (old_state(p - colloc_half, src), sign, if i == fx { half_distance } else { 0.0 })
-            };
-            let v = new_state(p, i);
-            x[v] = sign * sol.x[from] + shift;
-            // A negated variable's lower and upper bounds swap.
-            let (lo, hi) = if sign < 0.0 { (old.z_upper[from], old.z_lower[from]) } else { (old.z_lower[from], old.z_upper[from]) };
-            (zl[v], zu[v]) = (0.5 * lo, 0.5 * hi);
+                copy(state(p, i), state(p - colloc_half, src), sign, if i == fx { half_distance } else { 0.0 });
+            }
         }
     }
     for c in 0..2 * colloc_half {
         for i in 0..nu {
-            let (from, sign) = if c < colloc_half {
-                (old_control(c, i), 1.0)
+            let v = control(3 * n_full + 1, c, i);
+            if c < colloc_half {
+                copy(v, control(points_half, c, i), 1.0, 0.0);
             } else {
                 let (src, sign) = control_map[i];
-                (old_control(c - colloc_half, src), sign)
-            };
-            let v = new_control(c, i);
-            x[v] = sign * sol.x[from];
-            let (lo, hi) = if sign < 0.0 { (old.z_upper[from], old.z_lower[from]) } else { (old.z_lower[from], old.z_upper[from]) };
-            (zl[v], zu[v]) = (0.5 * lo, 0.5 * hi);
+                copy(v, control(points_half, c - colloc_half, src), sign, 0.0);
+            }
         }
     }
     let (tf_old, tf) = (sol.x.len() - 1, n - 1);

@@ -239,7 +239,7 @@ mod tests {
     use crate::error::SimError;
     use crate::executor::Executor;
     use crate::job::Job;
-    use crate::progress::Progress;
+    use crate::progress::{Progress, Silent};
     use crate::solve_settings::SolveSettings;
     use predgait_formats::Summary;
     use predgait_ocp::setup::{Guess, SimulationSettings};
@@ -277,10 +277,9 @@ mod tests {
         }
     }
 
-    struct Silent;
-    impl Progress for Silent {
-        fn note(&self, _: &str) {}
-        fn output(&self, _: &str) {}
+    /// A job of `settings` and `solve` from `guess` into `out`.
+    fn job<'a>(settings: &'a SimulationSettings, solve: &'a SolveSettings, guess: &'a str, out: &'a std::path::Path) -> Job<'a> {
+        Job { model: "no-model.osim".as_ref(), settings, solve, guess, out, personalization: None, quiet: true }
     }
 
     #[test]
@@ -295,15 +294,7 @@ mod tests {
             "Stalled: iteration 12 still running after 900 s (the longest before: 2.0 s, iteration 3); killed",
         ] {
             let exec = Stages::new(status);
-            let job = Job {
-                model: "no-model.osim".as_ref(),
-                settings: &settings,
-                solve: &solve,
-                guess: "quasi-random",
-                out: &dir,
-                personalization: None,
-                quiet: true,
-            };
+            let job = job(&settings, &solve, "quasi-random", &dir);
             let s = solve_guess(&job, &exec, &Silent).unwrap();
             assert_eq!(*exec.asked.lock().unwrap(), vec![10]);
             assert!(!s.converged);
@@ -331,15 +322,7 @@ mod tests {
         let motion = motion.display().to_string();
         for (guess, first) in [("quasi-random", (true, false)), (motion.as_str(), (false, false))] {
             let exec = Stages::new("Optimal Solution Found");
-            let job = Job {
-                model: "no-model.osim".as_ref(),
-                settings: &settings,
-                solve: &solve,
-                guess,
-                out: &dir,
-                personalization: None,
-                quiet: true,
-            };
+            let job = job(&settings, &solve, guess, &dir);
             let s = solve_guess(&job, &exec, &Silent).unwrap();
             // (half cycle, exact Hessian): the first stage, the 25 intervals, the 100.
             assert_eq!(*exec.cycles.lock().unwrap(), vec![first, (false, true), (false, true)], "{guess}");
@@ -348,15 +331,7 @@ mod tests {
         // A half-cycle problem has nothing to mirror into.
         let half = SimulationSettings { half_cycle: true, ..settings.clone() };
         let exec = Stages::new("Optimal Solution Found");
-        let job = Job {
-            model: "no-model.osim".as_ref(),
-            settings: &half,
-            solve: &solve,
-            guess: "quasi-random",
-            out: &dir,
-            personalization: None,
-            quiet: true,
-        };
+        let job = job(&half, &solve, "quasi-random", &dir);
         solve_guess(&job, &exec, &Silent).unwrap();
         assert_eq!(*exec.cycles.lock().unwrap(), vec![(true, false), (true, true), (true, true)]);
         std::fs::remove_dir_all(&dir).ok();

@@ -7,7 +7,7 @@ use crate::names::{flips_sign_in_mirror, unknown_name};
 pub use crate::names::{matches_unsided, mirror_name};
 use crate::point::{DistanceConstraint, PointDynamics};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
-use predgait_model::force_elements::{ForceElements, PassiveElement};
+use predgait_model::force_elements::{ActuatorKind, ForceElements, PassiveElement};
 use predgait_model::metabolics::{linear_fiber_length_dependence, MetabolicsSettings};
 use predgait_model::muscle_set::MuscleSet;
 use predgait_model::muscle_surrogate::{fit_model_surrogates, SurrogateOptions};
@@ -493,6 +493,7 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         p.ratio_slow_twitch_fibers = s.slow_twitch_ratios.iter().find(|(m, _)| m == name).map_or(0.5, |r| r.1);
     }
     let mut forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
+    refuse_coordinate_actuators(&model, &forces)?;
     forces.smooth_friction = Some(1e-4);
     for c in forces.contacts.iter_mut() {
         let (o, p) = (&s.contact, &mut c.params);
@@ -617,6 +618,30 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     let mut nlp = GaitNlp::new(dynamics, settings, PointBounds { lo, hi }, s.final_time_bounds, Vec::new());
     nlp.pelvis_height = pelvis_height;
     Ok(nlp)
+}
+
+/// The problem's controls drive a coordinate through muscles or through an
+/// ActivationCoordinateActuator (PredSim's torque actuators: excitation,
+/// first-order activation dynamics). An OpenSim `CoordinateActuator`, whose
+/// control is the torque itself, has no variable in the problem, so a model
+/// with one is refused rather than solved with that coordinate unactuated.
+fn refuse_coordinate_actuators(model: &Model, forces: &ForceElements) -> Result<(), String> {
+    let plain: Vec<String> = forces
+        .actuators
+        .iter()
+        .filter(|a| matches!(a.kind, ActuatorKind::Coordinate(_)))
+        .map(|a| format!("'{}' (coordinate '{}')", a.name, model.coordinates[a.coordinate].name))
+        .collect();
+    if plain.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "model '{}': CoordinateActuator {} cannot be solved: a predictive problem drives a coordinate by muscles or by an \
+         ActivationCoordinateActuator (excitation in [-1, 1], activation time constant, optimal_force); replace each \
+         CoordinateActuator by one (PredSim's torque actuators use a 0.035 s time constant) or remove it",
+        model.name,
+        plain.join(", ")
+    ))
 }
 
 /// Left/right symmetry of the states for a half gait cycle: every sided

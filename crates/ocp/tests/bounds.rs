@@ -47,3 +47,28 @@ fn predsim_table_sets_bounds_and_scales() {
     let e = build(m, &SimulationSettings { coordinate_bounds: bad, ..settings() }).err().unwrap();
     assert!(e.contains("knee_angle_r") && e.contains("empty bounds"), "{e}");
 }
+
+/// A CoordinateActuator has no control variable in the problem: a model with
+/// one is refused with its name and coordinate, not solved with the
+/// coordinate unactuated.
+#[test]
+fn coordinate_actuator_is_refused_by_name() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let actuator = "<CoordinateActuator name=\"tiltAct\"><coordinate>pelvis_tilt</coordinate>\
+                    <optimal_force>150</optimal_force></CoordinateActuator>";
+    let force_set = text.find("<ForceSet>").expect("the model has a ForceSet");
+    let at = force_set + text[force_set..].find("<objects>").expect("the ForceSet has objects") + "<objects>".len();
+    let edited = format!("{}{actuator}{}", &text[..at], &text[at..]);
+    let dir = std::env::temp_dir().join(format!("predgait-coordinate-actuator-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("with_coordinate_actuator.osim");
+    std::fs::write(&file, edited).unwrap();
+    let m = predgait_model::load_model(&file).unwrap();
+    let Err(err) = build(m, &settings()) else { panic!("a model with a CoordinateActuator was built") };
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(err.contains("CoordinateActuator 'tiltAct' (coordinate 'pelvis_tilt')"), "{err}");
+    assert!(err.contains("ActivationCoordinateActuator"), "{err}");
+    // The unedited model builds.
+    assert!(build(model(), &settings()).is_ok());
+}

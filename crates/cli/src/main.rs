@@ -31,7 +31,7 @@ fn main() -> ExitCode {
         Ok(cli::Outcome::Done) => ExitCode::SUCCESS,
         Ok(cli::Outcome::NotConverged) => ExitCode::from(cli::EXIT_NOT_CONVERGED),
         Err(e) => {
-            eprintln!("predgait: error: {e}");
+            eprintln!("{}{e}", predgait_sim::executor::ERROR_PREFIX);
             ExitCode::from(cli::EXIT_ERROR)
         }
     }

@@ -341,6 +341,18 @@ fn cases() -> Vec<Case> {
             edit_after(&base, SOLEUS, "<FmaxTendonStrain>", "<default_activation>5</default_activation><FmaxTendonStrain>"),
             vec!["soleus_r]/default_activation"],
         ),
+        m(
+            "coordinate_actuator_simulate",
+            Cmd::Simulate,
+            edit_after(
+                &base,
+                "<ForceSet>",
+                "<objects>",
+                "<objects><CoordinateActuator name=\"tiltAct\"><coordinate>pelvis_tilt</coordinate>\
+                 <optimal_force>150</optimal_force></CoordinateActuator>",
+            ),
+            vec!["CoordinateActuator 'tiltAct' (coordinate 'pelvis_tilt')", "ActivationCoordinateActuator"],
+        ),
         // Motions.
         g("motion_without_header", motion.replacen("endheader\n", "", 1), vec!["endheader"]),
         g(

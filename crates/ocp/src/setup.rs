@@ -493,7 +493,7 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
         p.ratio_slow_twitch_fibers = s.slow_twitch_ratios.iter().find(|(m, _)| m == name).map_or(0.5, |r| r.1);
     }
     let mut forces = ForceElements::from_model(&model).map_err(|e| e.to_string())?;
-    refuse_coordinate_actuators(&model, &forces)?;
+    check_actuators(&model, &forces)?;
     forces.smooth_friction = Some(1e-4);
     for c in forces.contacts.iter_mut() {
         let (o, p) = (&s.contact, &mut c.params);
@@ -625,7 +625,7 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
 /// first-order activation dynamics). An OpenSim `CoordinateActuator`, whose
 /// control is the torque itself, has no variable in the problem, so a model
 /// with one is refused rather than solved with that coordinate unactuated.
-fn refuse_coordinate_actuators(model: &Model, forces: &ForceElements) -> Result<(), String> {
+pub fn check_actuators(model: &Model, forces: &ForceElements) -> Result<(), String> {
     let plain: Vec<String> = forces
         .actuators
         .iter()

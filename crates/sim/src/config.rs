@@ -792,7 +792,7 @@ mod tests {
     }
 
     #[test]
-    fn the_2d_strategy_is_the_3d_one_with_an_exact_25_interval_stage() {
+    fn the_2d_strategy_is_the_3d_one_with_an_exact_25_interval_stage_and_ipopts_fine_stage() {
         let (_, two) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
         let (_, three) = resolve_text("[ipopt]\nstrategy = \"3d\"\n").unwrap();
         assert_eq!(two.mesh_continuation, vec![10, 25]);
@@ -800,8 +800,12 @@ mod tests {
         assert_eq!(two.coarse_tol, None);
         assert_eq!((two.coarse_stage(0).exact_hessian, two.coarse_stage(1).exact_hessian), (false, true));
         assert_eq!((two.coarse_stage(1).tol, two.fine_stage().tol), (1e-4, 1e-4));
-        assert_eq!(two.options, three.options);
+        // The fine stage: IPOPT's own globalization and regularization; the
+        // coarse stages are the 3D strategy's (they set every fine option
+        // but MUMPS's scaling themselves).
+        assert_eq!(two.options, vec![("mumps_scaling".to_string(), OptionValue::Int(0))]);
         assert_eq!(two.coarse_options, three.coarse_options);
+        assert_eq!(two.coarse_stage(0).options, three.coarse_stage(0).options);
         // The written settings repeat it.
         let (s, _) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
         let text = settings_toml(&s, &two, Path::new("m.osim"), "quasi-random");

@@ -159,6 +159,10 @@ impl ChildProcess {
     }
 }
 
+/// How the `predgait` command starts the line reporting its error (a child
+/// process's last line, relayed by the parent without it).
+pub const ERROR_PREFIX: &str = "predgait: error: ";
+
 /// How a child ended.
 struct Ran {
     status: ExitStatus,
@@ -175,7 +179,9 @@ impl Ran {
     /// there. Any other failure is an error with the child's last line.
     fn check(&self) -> Result<(), SimError> {
         if !self.status.success() && self.status.code() != Some(NOT_CONVERGED_EXIT) {
-            let why = if self.last_err.is_empty() { format!("solver process failed ({})", self.status) } else { self.last_err.clone() };
+            // The child's last line is its own error report.
+            let last = self.last_err.strip_prefix(ERROR_PREFIX).unwrap_or(&self.last_err);
+            let why = if last.is_empty() { format!("solver process failed ({})", self.status) } else { last.to_string() };
             return Err(SimError::Child(why));
         }
         Ok(())
@@ -266,10 +272,11 @@ mod tests {
         file
     }
 
-    /// One guess, no mesh continuation: the solve a standalone `predgait simulate` runs.
+    /// One guess, no mesh continuation: the solve a standalone `predgait simulate` runs
+    /// (on the default model, which the run checks before starting the child).
     fn simulation(dir: &Path, stall: StallRule) -> Simulation {
         Simulation {
-            model: "no-model.osim".into(),
+            model: Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim"),
             settings: Default::default(),
             solve: SolveSettings { stall, ..Default::default() },
             guesses: vec!["quasi-random".into()],

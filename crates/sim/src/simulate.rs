@@ -12,6 +12,7 @@ use crate::progress::Progress;
 use crate::solve_settings::SolveSettings;
 use predgait_formats::summary::{GuessOutcome, StageOutcome};
 use predgait_formats::Summary;
+use predgait_model::force_elements::ForceElements;
 use predgait_ocp::setup::{Guess, SimulationSettings};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -68,8 +69,11 @@ impl Simulation {
         }
         // Every guess file is read before any solve starts.
         let guesses: Vec<Guess> = self.guesses.iter().map(|g| load_guess(g)).collect::<Result<_, _>>()?;
+        // The model is checked before any solve starts (each solve runs in its own process).
+        let model = predgait_model::load_model(&self.model).map_err(SimError::Problem)?;
+        let forces = ForceElements::from_model(&model).map_err(|e| SimError::Problem(format!("{}: {e}", self.model.display())))?;
+        predgait_ocp::setup::check_actuators(&model, &forces).map_err(|e| SimError::Problem(format!("{}: {e}", self.model.display())))?;
         if let Some(p) = &self.personalization {
-            let model = predgait_model::load_model(&self.model).map_err(SimError::Problem)?;
             crate::personalization::check_model(&model, &self.model, p, &self.settings)?;
         }
         let folder = OutputFolder::prepare(&self.out, self.force, &self.guesses)?;
@@ -242,6 +246,7 @@ mod tests {
     use crate::progress::{Progress, Silent};
     use crate::solve_settings::SolveSettings;
     use predgait_formats::Summary;
+    use predgait_model::force_elements::ForceElements;
     use predgait_ocp::setup::{Guess, SimulationSettings};
     use std::sync::Mutex;
 

@@ -112,6 +112,14 @@ impl Strategy {
     /// from the 25-interval one 31 (BCN_CP1 from its IK). Solving it only to
     /// tol 1e-2 leaves more to the fine mesh (gait1018: 99 iterations there
     /// instead of 41); docs/benchmarks.md.
+    ///
+    /// The fine stage keeps IPOPT's own filter globalization of the adaptive
+    /// mu and its own regularization (only MUMPS's scaling is off): with the
+    /// 3D fine stage's KKT-error test and fixed −δ_c·I the 100 intervals
+    /// cycled without converging from a solution of a neighbouring model
+    /// (BCN_CP1's W from GEN's optimum: objective ~1330 ↔ ~1010 for 1680
+    /// iterations), and the 50 half-cycle intervals of Moco's 2D model ran
+    /// 723 iterations unconverged where IPOPT's own settings converge in 72.
     pub fn two_d() -> Strategy {
         let three_d = Strategy::three_d();
         Strategy {
@@ -119,6 +127,7 @@ impl Strategy {
             mesh_continuation: vec![10, 25],
             quasi_random_half_cycle: true,
             coarse_exact_hessian: vec![false, true],
+            options: vec![("mumps_scaling".into(), OptionValue::Int(0))],
             ..three_d
         }
     }

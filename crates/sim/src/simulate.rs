@@ -246,7 +246,6 @@ mod tests {
     use crate::progress::{Progress, Silent};
     use crate::solve_settings::SolveSettings;
     use predgait_formats::Summary;
-    use predgait_model::force_elements::ForceElements;
     use predgait_ocp::setup::{Guess, SimulationSettings};
     use std::sync::Mutex;
 

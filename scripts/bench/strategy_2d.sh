@@ -7,6 +7,8 @@
 #
 #   cargo build --release -p predgait && scripts/bench/strategy_2d.sh [OUT_DIR]
 #
+# BENCH_STRATEGIES (default "predsim 2d-full 2d") picks the strategies' rows, e.g. "2d".
+#
 # Each IPOPT solve (each stage) has `ipopt.time_limit` = 600 s (BENCH_TIME_LIMIT), so a solve lost
 # in a poor basin shows as such in the table instead of holding the bench up.
 set -euo pipefail
@@ -15,6 +17,7 @@ shared="$root/../shared"
 exe="$root/target/release/predgait"
 out="${1:-$root/out/bench-strategy-2d}"
 limit="${BENCH_TIME_LIMIT:-600}"
+strategies=" ${BENCH_STRATEGIES:-predsim 2d-full 2d} "
 export SCOTCH_PTHREAD_NUMBER=1
 [[ -x $exe ]] || { echo "build first: cargo build --release -p predgait" >&2; exit 2; }
 [[ -f $shared/models/cp/BCN_CP1_PredSim.osim ]] || { echo "SKIP: $shared not found" >&2; exit 0; }
@@ -33,6 +36,7 @@ config() { # strategy (2d-full: 2d with the quasi-random guess's stages on the f
 echo "| problem | guess | strategy | iterations per stage | wall (s) | status | objective |"
 echo "|---|---|---|---|---:|---|---:|"
 run() { # label model speed guess guess-label strategy
+  [[ $strategies == *" $6 "* ]] || return 0
   local dir="$out/$1-$6"
   rm -rf "$dir"
   local t0 t1

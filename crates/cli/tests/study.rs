@@ -168,6 +168,12 @@ fn gen_solution_guess_continues_the_other_models_from_gens_best() {
     let w2: Vec<&str> = calls.lines().filter(|l| l.starts_with("simulate P1 W ") && l.contains("P1__W__g2")).collect();
     assert_eq!(w2.len(), 1, "{calls}");
     assert!(w2[0].contains("solves/P1__GEN__g1 "), "{}", w2[0]);
+    // W's quasi-random solve starts from GEN's quasi-random solve's half-cycle stage.
+    let w0: Vec<&str> = calls.lines().filter(|l| l.starts_with("simulate P1 W ") && l.contains("P1__W__g0")).collect();
+    assert_eq!(w0.len(), 1, "{calls}");
+    assert!(w0[0].contains("solves/P1__GEN__g0/mesh-10 "), "{}", w0[0]);
+    let gen0: Vec<&str> = calls.lines().filter(|l| l.starts_with("simulate P1 GEN quasi-random ")).collect();
+    assert_eq!(gen0.len(), 1, "{calls}");
     // A second run finds every solve finished (the GEN solution's digest unchanged).
     ok(&run(&["study", "run", s], &[("STAND_IN_LOG", log.to_str().unwrap())]));
     assert_eq!(std::fs::read_to_string(&log).unwrap(), calls);

@@ -377,10 +377,11 @@ fn resolve_solve(t: &IpoptSection, c: &Check) -> Result<SolveSettings, FormatErr
     }
     let ns = ip.mesh_continuation.len();
     let nh = ip.coarse_exact_hessian.len();
+    let given = if t.mesh_continuation_hessian.is_some() { "" } else { " (the strategy's; set ipopt.mesh_continuation_hessian)" };
     c.require(
         nh <= 1 || nh == ns,
         "ipopt.mesh_continuation_hessian",
-        format!("{nh} Hessians for {ns} mesh_continuation stages (give one for all, or one per stage)"),
+        format!("{nh} Hessians{given} for {ns} mesh_continuation stages (give one for all, or one per stage)"),
     )?;
     for (k, values) in &ip.coarse_options {
         c.require(
@@ -789,6 +790,15 @@ mod tests {
         assert_eq!(ip.options.len(), preset.options.len());
         let (_, plain) = resolve_text("").unwrap();
         assert_eq!(plain, SolveSettings::default());
+    }
+
+    #[test]
+    fn fewer_stages_than_the_strategy_has_hessians_ask_for_the_hessians() {
+        let err = resolve_text("[ipopt]\nstrategy = \"2d\"\nmesh_continuation = [25]\n").unwrap_err().to_string();
+        assert!(err.contains("2 Hessians (the strategy's; set ipopt.mesh_continuation_hessian) for 1 mesh_continuation stages"), "{err}");
+        let (_, ip) =
+            resolve_text("[ipopt]\nstrategy = \"2d\"\nmesh_continuation = [25]\nmesh_continuation_hessian = \"exact\"\n").unwrap();
+        assert!(ip.coarse_stage(0).exact_hessian);
     }
 
     #[test]

@@ -5,7 +5,8 @@
 
 use crate::executor::Executor;
 use crate::store::{
-    gen_solution, gen_solves, plan, simulate_args, FailureNote, RecordedSettings, SolveRecord, SolveSpec, Store, PERSONALIZED_MARK, RECORD,
+    continues_from_gen, gen_half_cycle, gen_solution, gen_solves, plan, simulate_args, FailureNote, RecordedSettings, SolveRecord,
+    SolveSpec, Store, PERSONALIZED_MARK, RECORD,
 };
 use crate::study_config::{GuessSpec, Study};
 use crate::variants::{variants, Alias};
@@ -84,8 +85,13 @@ fn settings(study: &Study, store: &Store, s: &SolveSpec) -> Result<RecordedSetti
         pass_personalization: study.pass_personalization,
         inputs: {
             let mut d = crate::inputs::solve_inputs(study, &p.file, &study.guesses[s.guess], &measured)?;
-            if study.guesses[s.guess] == GuessSpec::GenSolution {
-                let file = gen_solution(study, store, &s.participant)?.join("solution.bin");
+            let start = match study.guesses[s.guess] {
+                GuessSpec::GenSolution => Some(gen_solution(study, store, &s.participant)?),
+                GuessSpec::QuasiRandom => gen_half_cycle(store, s)?,
+                GuessSpec::Measured | GuessSpec::File(_) => None,
+            };
+            if let Some(dir) = start {
+                let file = dir.join("solution.bin");
                 d.insert(file.display().to_string(), crate::inputs::digest(&file)?);
             }
             d
@@ -218,10 +224,12 @@ pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpe
     if let Some((same_as, solve)) = same {
         return Ok(Outcome::SameModel { same_as, solve });
     }
-    if study.guesses[s.guess] == GuessSpec::GenSolution && finished.is_none() {
+    if continues_from_gen(&study.guesses, s) && finished.is_none() {
         wait_for_gen(study, store, &s.participant)?;
-        if let Err(e) = gen_solution(study, store, &s.participant) {
-            return fail(e);
+        if study.guesses[s.guess] == GuessSpec::GenSolution {
+            if let Err(e) = gen_solution(study, store, &s.participant) {
+                return fail(e);
+            }
         }
     }
     let want = settings(study, store, s)?;

@@ -1,27 +1,30 @@
 //! The order in which a local run starts its solves, and which solve a free worker takes next.
 //!
 //! The rule, deterministic:
-//! 1. the GEN solves of every participant first (the gen-solution guesses of the other models
-//!    continue from the best of them), then the other models' independent solves (every guess but
-//!    gen-solution), then the gen-solution solves;
+//! 1. the GEN solves of every participant first (the other models' gen-solution guesses continue
+//!    from the best of them, their quasi-random guesses from GEN's half cycle), then the other
+//!    models' independent solves (guesses from motion files), then those that start from GEN's;
 //! 2. within each of these, the longest expected first: quasi-random guesses (which take the most
 //!    iterations), then guesses from motion files (the measured IK, a named file);
 //! 3. otherwise the plan's order (participant, model, guess).
 //!
-//! A free worker takes the first solve in that order that can start: a gen-solution solve can start
-//! once none of its participant's GEN solves is waiting or running in this run, so no worker waits
-//! for GEN while an independent solve is left; it waits only when every remaining solve is a
-//! gen-solution solve whose GEN is still running.
+//! A free worker takes the first solve in that order that can start: a solve that starts from GEN's
+//! (gen-solution, and another model's quasi-random guess, which starts from GEN's half cycle;
+//! [`crate::store::continues_from_gen`]) can start once none of its participant's GEN solves is
+//! waiting or running in this run, so no worker waits for GEN while an independent solve is left;
+//! it waits only when every remaining solve is one whose GEN is still running.
 
-use crate::store::SolveSpec;
+use crate::store::{continues_from_gen, SolveSpec};
 use crate::study_config::GuessSpec;
 
 /// The sort key of a solve under the module's rule (lower starts first).
 fn rank(guesses: &[GuessSpec], s: &SolveSpec) -> (u8, u8) {
-    let tier = match &guesses[s.guess] {
-        GuessSpec::GenSolution => 2,
-        _ if s.model == "GEN" => 0,
-        _ => 1,
+    let tier = if continues_from_gen(guesses, s) {
+        2
+    } else if s.model == "GEN" {
+        0
+    } else {
+        1
     };
     let length = match &guesses[s.guess] {
         GuessSpec::QuasiRandom => 0,
@@ -73,7 +76,7 @@ impl Queue {
 
     /// The next solve to start (it counts as running until [`Queue::finished`]).
     pub fn take_next(&mut self) -> Next {
-        let ready = self.waiting.iter().position(|s| self.guesses[s.guess] != GuessSpec::GenSolution || !self.gen_pending(&s.participant));
+        let ready = self.waiting.iter().position(|s| !continues_from_gen(&self.guesses, s) || !self.gen_pending(&s.participant));
         match ready {
             Some(i) => {
                 let s = self.waiting.remove(i);
@@ -124,7 +127,7 @@ mod tests {
     }
 
     #[test]
-    fn gen_first_then_independent_then_gen_solution_longest_first() {
+    fn gen_first_then_independent_then_those_from_gens_longest_first() {
         let o = order(&guesses(), plan(&["P1", "P2"], &["GEN", "W"]));
         let ids: Vec<String> = o.iter().map(SolveSpec::id).collect();
         assert_eq!(
@@ -134,10 +137,10 @@ mod tests {
                 "P2__GEN__g1",
                 "P1__GEN__g0",
                 "P2__GEN__g0",
-                "P1__W__g1",
-                "P2__W__g1",
                 "P1__W__g0",
                 "P2__W__g0",
+                "P1__W__g1",
+                "P2__W__g1",
                 "P1__W__g2",
                 "P2__W__g2"
             ]
@@ -150,20 +153,19 @@ mod tests {
         // both workers on GEN's two solves, quasi-random first
         assert_eq!(q.take_next(), Next::Start(spec("P1", "GEN", 1)));
         assert_eq!(q.take_next(), Next::Start(spec("P1", "GEN", 0)));
-        // the measured GEN solve ends first: the free worker takes an independent solve, not W's
-        // gen-solution one (GEN's quasi-random solve still runs)
+        // the measured GEN solve ends first: the free worker takes an independent solve, not one
+        // that starts from GEN's (GEN's quasi-random solve still runs)
         q.finished(&spec("P1", "GEN", 0));
-        assert_eq!(q.take_next(), Next::Start(spec("P1", "W", 1)));
-        q.finished(&spec("P1", "W", 1));
-        assert_eq!(q.take_next(), Next::Start(spec("P1", "C", 1)));
-        q.finished(&spec("P1", "C", 1));
         assert_eq!(q.take_next(), Next::Start(spec("P1", "W", 0)));
         q.finished(&spec("P1", "W", 0));
         assert_eq!(q.take_next(), Next::Start(spec("P1", "C", 0)));
         q.finished(&spec("P1", "C", 0));
-        // only gen-solution solves left, GEN still running: wait
+        // only solves from GEN's left (quasi-random from its half cycle, gen-solution), GEN
+        // still running: wait
         assert_eq!(q.take_next(), Next::Wait);
         q.finished(&spec("P1", "GEN", 1));
+        assert_eq!(q.take_next(), Next::Start(spec("P1", "W", 1)));
+        assert_eq!(q.take_next(), Next::Start(spec("P1", "C", 1)));
         assert_eq!(q.take_next(), Next::Start(spec("P1", "W", 2)));
         assert_eq!(q.take_next(), Next::Start(spec("P1", "C", 2)));
         assert_eq!(q.take_next(), Next::Done);

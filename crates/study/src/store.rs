@@ -144,7 +144,10 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
     let pdir = store.personalized_dir(&p.id);
     let model = pdir.join(format!("{}.osim", s.model));
     let guess = match &study.guesses[s.guess] {
-        GuessSpec::QuasiRandom => "quasi-random".to_string(),
+        GuessSpec::QuasiRandom => match gen_half_cycle(store, s)? {
+            Some(stage) => stage.display().to_string(),
+            None => "quasi-random".to_string(),
+        },
         GuessSpec::Measured => crate::study_config::absolute(p.measured_guess()).display().to_string(),
         GuessSpec::File(f) => f.display().to_string(),
         GuessSpec::GenSolution => gen_solution(study, store, &p.id)?.display().to_string(),
@@ -166,6 +169,41 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         ]);
     }
     Ok(a)
+}
+
+/// Whether a solve starts from one of its participant's GEN solves, and so waits for them: the
+/// gen-solution guess, and the quasi-random guess of every other model ([`gen_half_cycle`]).
+pub fn continues_from_gen(guesses: &[GuessSpec], s: &SolveSpec) -> bool {
+    match guesses[s.guess] {
+        GuessSpec::GenSolution => true,
+        GuessSpec::QuasiRandom => s.model != "GEN",
+        GuessSpec::Measured | GuessSpec::File(_) => false,
+    }
+}
+
+/// For the quasi-random guess of a model other than GEN: the half-cycle first stage of the
+/// participant's GEN solve from the same guess (its `mesh-N/` folder, holding solution.bin), where
+/// that solve finished and solved one (the `2d` strategy). The half cycle imposes left–right
+/// symmetry, which holds for GEN but not for a model weakened or contracted on one side: BCN_CP1's
+/// W, C and WC from their own half cycles did not converge within 150 s (their 25-interval stage
+/// from the mirrored half cycle diverged), from GEN's they converge to within 0.003 % of their
+/// gen-solution optimum (docs/benchmarks.md). None: the model's own quasi-random guess.
+pub fn gen_half_cycle(store: &Store, s: &SolveSpec) -> Result<Option<PathBuf>, String> {
+    if s.model == "GEN" {
+        return Ok(None);
+    }
+    let gen = SolveSpec { model: "GEN".into(), ..s.clone() };
+    if store.record(&gen)?.is_none() {
+        return Ok(None);
+    }
+    let dir = store.solve_dir(&gen);
+    let summary = predgait_formats::Summary::read(&dir.join("summary.json")).map_err(|e| e.to_string())?;
+    Ok(summary
+        .mesh_continuation
+        .iter()
+        .find(|stage| stage.half_cycle)
+        .map(|stage| dir.join(&stage.folder))
+        .filter(|stage| stage.join("solution.bin").is_file()))
 }
 
 /// The participant's GEN solves (every guess but gen-solution).

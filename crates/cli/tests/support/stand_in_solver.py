@@ -87,7 +87,9 @@ def simulate(argv):
         sys.exit(f"stand-in simulate: {model} fails (STAND_IN_FAIL)")
     time.sleep(float(os.environ.get("STAND_IN_SECONDS", "0")))
     k = MODELS.index(model)
-    quasi = o["guess"] == "quasi-random"
+    # A quasi-random solve of GEN writes its half-cycle first stage (mesh-10/) as predgait's "2d"
+    # strategy does; another model's quasi-random solve starts from it.
+    quasi = o["guess"] == "quasi-random" or os.path.basename(o["guess"].rstrip("/")) == "mesh-10"
     converged = not listed("STAND_IN_NOT_CONVERGED")
     # the data-informed guess reaches the lower cost, except for odd models
     objective = 1.0 + 0.1 * k + (0.05 if quasi != (k % 2 == 1) else 0.0)
@@ -121,6 +123,12 @@ def simulate(argv):
                "iterations": 10 + k, "objective": objective, "cost_terms": {"stand_in": objective}, "speed": speed,
                "gait_cycle_duration": period, "stride_length": speed * period, "stance_percent": {"r": 60.0, "l": 60.0},
                "cost_of_transport": 3.0, "cost_of_transport_muscles": 2.0, "guess": o["guess"], "solve_seconds": 0.0, "evaluation_seconds": 0.0, "n_variables": 0, "n_constraints": 0}
+    if o["guess"] == "quasi-random":
+        os.makedirs(os.path.join(out, "mesh-10"), exist_ok=True)
+        with open(os.path.join(out, "mesh-10", "solution.bin"), "w") as f:
+            f.write(f"stand-in half-cycle solution of {o['model']}\n")
+        summary["mesh_continuation"] = [{"mesh_intervals": 10, "half_cycle": True, "folder": "mesh-10",
+                                         "status": "Solve_Succeeded", "iterations": 5, "solve_seconds": 0.0}]
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     # A placeholder for the primal-dual point a later solve may continue from.

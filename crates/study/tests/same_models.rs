@@ -377,7 +377,7 @@ fn slurm_tasks_of_aliases_do_not_solve_again() {
 }
 
 #[test]
-fn one_worker_runs_gen_first_longest_guesses_first_and_gen_solution_last() {
+fn one_worker_runs_gen_first_then_independent_then_those_from_gens() {
     let s = study("order", &["measured", "quasi-random", "gen-solution"]);
     let mut exec = StandIn::without_geometry();
     // every model distinct
@@ -395,10 +395,11 @@ fn one_worker_runs_gen_first_longest_guesses_first_and_gen_solution_last() {
         [
             "GEN quasi-random",
             "GEN IK",
-            "W quasi-random",
-            "C quasi-random",
             "W IK",
             "C IK",
+            // the stand-in's GEN solve has no half-cycle stage: the models' own quasi-random guess
+            "W quasi-random",
+            "C quasi-random",
             "W OUT/solves/P1__GEN__g0",
             "C OUT/solves/P1__GEN__g0"
         ]

@@ -387,7 +387,11 @@ fn resolve_solve(t: &IpoptSection, c: &Check) -> Result<SolveSettings, FormatErr
         c.require(
             values.len() <= 1 || values.len() == ns,
             &format!("ipopt.mesh_continuation_options.{k}"),
-            format!("{} values for {ns} mesh_continuation stages (give one for all, or one per stage)", values.len()),
+            format!(
+                "{} values{} for {ns} mesh_continuation stages (give one for all, or one per stage)",
+                values.len(),
+                if t.mesh_continuation_options.contains_key(k) { "" } else { " (the strategy's; set it for your stages)" }
+            ),
         )?;
     }
     Ok(ip)
@@ -796,9 +800,15 @@ mod tests {
     fn fewer_stages_than_the_strategy_has_hessians_ask_for_the_hessians() {
         let err = resolve_text("[ipopt]\nstrategy = \"2d\"\nmesh_continuation = [25]\n").unwrap_err().to_string();
         assert!(err.contains("2 Hessians (the strategy's; set ipopt.mesh_continuation_hessian) for 1 mesh_continuation stages"), "{err}");
-        let (_, ip) =
-            resolve_text("[ipopt]\nstrategy = \"2d\"\nmesh_continuation = [25]\nmesh_continuation_hessian = \"exact\"\n").unwrap();
-        assert!(ip.coarse_stage(0).exact_hessian);
+        let err = resolve_text("[ipopt]\nstrategy = \"2d\"\nmesh_continuation = [25]\nmesh_continuation_hessian = \"exact\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("2 values (the strategy's; set it for your stages) for 1 mesh_continuation stages"), "{err}");
+        let (_, ip) = resolve_text(
+            "[ipopt]\nstrategy = \"3d\"\nmesh_continuation = [10, 25]\nmesh_continuation_hessian = [\"limited-memory\", \"exact\"]\n",
+        )
+        .unwrap();
+        assert!(!ip.coarse_stage(0).exact_hessian && ip.coarse_stage(1).exact_hessian);
     }
 
     #[test]
@@ -814,8 +824,14 @@ mod tests {
         // coarse stages are the 3D strategy's (they set every fine option
         // but MUMPS's scaling themselves).
         assert_eq!(two.options, vec![("mumps_scaling".to_string(), OptionValue::Int(0))]);
-        assert_eq!(two.coarse_options, three.coarse_options);
-        assert_eq!(two.coarse_stage(0).options, three.coarse_stage(0).options);
+        // The 25-interval stage is the 3D coarse stage; the 10-interval one
+        // takes IPOPT's own mu oracle, history and acceptable level.
+        assert_eq!(two.coarse_stage(1).options, three.coarse_stage(0).options);
+        let first = two.coarse_stage(0).options;
+        let get = |k: &str| first.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+        assert_eq!(get("mu_oracle"), Some(OptionValue::Str("quality-function".into())));
+        assert_eq!(get("limited_memory_max_history"), Some(OptionValue::Int(6)));
+        assert_eq!(get("jacobian_regularization_value"), Some(OptionValue::Num(1e-8)));
         // The written settings repeat it.
         let (s, _) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
         let text = settings_toml(&s, &two, Path::new("m.osim"), "quasi-random");

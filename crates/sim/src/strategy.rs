@@ -21,8 +21,9 @@ pub struct Strategy {
     pub coarse_exact_hessian: Vec<bool>,
     /// The problem's mesh's options.
     pub options: Vec<(String, OptionValue)>,
-    /// The coarse stages' options (over `options`).
-    pub coarse_options: Vec<(String, OptionValue)>,
+    /// The coarse stages' options (over `options`): one value for every
+    /// stage, or one per stage.
+    pub coarse_options: Vec<(String, Vec<OptionValue>)>,
 }
 
 impl Strategy {
@@ -87,17 +88,17 @@ impl Strategy {
                 ("perturb_always_cd".into(), s("yes")),
             ],
             coarse_options: vec![
-                ("acceptable_compl_inf_tol".into(), OptionValue::Num(1e-2)),
-                ("acceptable_constr_viol_tol".into(), OptionValue::Num(1e-3)),
-                ("acceptable_iter".into(), OptionValue::Int(10)),
-                ("acceptable_obj_change_tol".into(), OptionValue::Num(1e-4)),
-                ("acceptable_tol".into(), OptionValue::Num(1.0)),
-                ("adaptive_mu_globalization".into(), s("obj-constr-filter")),
-                ("jacobian_regularization_exponent".into(), OptionValue::Num(0.25)),
-                ("jacobian_regularization_value".into(), OptionValue::Num(1e-8)),
-                ("limited_memory_max_history".into(), OptionValue::Int(2)),
-                ("mu_oracle".into(), s("probing")),
-                ("perturb_always_cd".into(), s("no")),
+                ("acceptable_compl_inf_tol".into(), vec![OptionValue::Num(1e-2)]),
+                ("acceptable_constr_viol_tol".into(), vec![OptionValue::Num(1e-3)]),
+                ("acceptable_iter".into(), vec![OptionValue::Int(10)]),
+                ("acceptable_obj_change_tol".into(), vec![OptionValue::Num(1e-4)]),
+                ("acceptable_tol".into(), vec![OptionValue::Num(1.0)]),
+                ("adaptive_mu_globalization".into(), vec![s("obj-constr-filter")]),
+                ("jacobian_regularization_exponent".into(), vec![OptionValue::Num(0.25)]),
+                ("jacobian_regularization_value".into(), vec![OptionValue::Num(1e-8)]),
+                ("limited_memory_max_history".into(), vec![OptionValue::Int(2)]),
+                ("mu_oracle".into(), vec![s("probing")]),
+                ("perturb_always_cd".into(), vec![s("no")]),
             ],
         }
     }
@@ -105,7 +106,7 @@ impl Strategy {
     /// The 2D models' (10 coordinates, 18 muscles; a full cycle on 100
     /// intervals, 31,258 variables): the 3D strategy's two kinds of stage
     /// with one more between them — 10 intervals with the limited-memory
-    /// Hessian from the guess (stopped once its objective settles), then 25
+    /// Hessian from the guess, then 25
     /// intervals with predgait's exact Hessian, then the problem's mesh from
     /// the 25-interval solution. The 25-interval stage is what saves: from
     /// the 10-interval solution the 100 intervals take 138 exact iterations,
@@ -120,8 +121,28 @@ impl Strategy {
     /// (BCN_CP1's W from GEN's optimum: objective ~1330 ↔ ~1010 for 1680
     /// iterations), and the 50 half-cycle intervals of Moco's 2D model ran
     /// 723 iterations unconverged where IPOPT's own settings converge in 72.
+    ///
+    /// The 10-interval stage from a guess from data or a solution takes
+    /// IPOPT's own mu oracle, limited-memory history and acceptable level
+    /// (the 25-interval stage keeps the 3D coarse stage's): BCN_CP1 from its
+    /// IK then reaches 1697.204 instead of 1708.596, 0.36 % above the
+    /// quasi-random guess's 1691.104 (docs/benchmarks.md).
     pub fn two_d() -> Strategy {
-        let three_d = Strategy::three_d();
+        let mut three_d = Strategy::three_d();
+        let ipopt_own = [
+            ("acceptable_compl_inf_tol", OptionValue::Num(1e-2)),
+            ("acceptable_constr_viol_tol", OptionValue::Num(1e-2)),
+            ("acceptable_iter", OptionValue::Int(15)),
+            ("acceptable_obj_change_tol", OptionValue::Num(1e20)),
+            ("acceptable_tol", OptionValue::Num(1e-6)),
+            ("limited_memory_max_history", OptionValue::Int(6)),
+            ("mu_oracle", OptionValue::Str("quality-function".into())),
+        ];
+        for (k, values) in three_d.coarse_options.iter_mut() {
+            if let Some((_, first)) = ipopt_own.iter().find(|(name, _)| name == k) {
+                values.insert(0, first.clone());
+            }
+        }
         Strategy {
             name: StrategyName::TwoD,
             mesh_continuation: vec![10, 25],
@@ -141,6 +162,6 @@ impl Strategy {
         ip.quasi_random_half_cycle = self.quasi_random_half_cycle;
         ip.coarse_exact_hessian = self.coarse_exact_hessian.clone();
         ip.options = self.options.clone();
-        ip.coarse_options = self.coarse_options.iter().map(|(k, v)| (k.clone(), vec![v.clone()])).collect();
+        ip.coarse_options = self.coarse_options.clone();
     }
 }

@@ -71,8 +71,9 @@ impl Simulation {
         let guesses: Vec<Guess> = self.guesses.iter().map(|g| load_guess(g)).collect::<Result<_, _>>()?;
         // The model is checked before any solve starts (each solve runs in its own process).
         let model = predgait_model::load_model(&self.model).map_err(SimError::Problem)?;
-        let forces = ForceElements::from_model(&model).map_err(|e| SimError::Problem(format!("{}: {e}", self.model.display())))?;
-        predgait_ocp::setup::check_actuators(&model, &forces).map_err(|e| SimError::Problem(format!("{}: {e}", self.model.display())))?;
+        let in_model = |e: String| SimError::Problem(format!("{}: {e}", self.model.display()));
+        let forces = ForceElements::from_model(&model).map_err(|e| in_model(e.to_string()))?;
+        predgait_ocp::setup::check_actuators(&model, &forces).map_err(in_model)?;
         if let Some(p) = &self.personalization {
             crate::personalization::check_model(&model, &self.model, p, &self.settings)?;
         }

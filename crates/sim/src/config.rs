@@ -823,7 +823,10 @@ mod tests {
         // The fine stage: IPOPT's own globalization and regularization; the
         // coarse stages are the 3D strategy's (they set every fine option
         // but MUMPS's scaling themselves).
-        assert_eq!(two.options, vec![("mumps_scaling".to_string(), OptionValue::Int(0))]);
+        assert_eq!(
+            two.options,
+            vec![("mumps_pivot_order".to_string(), OptionValue::Int(3)), ("mumps_scaling".to_string(), OptionValue::Int(0))]
+        );
         // The 25-interval stage is the 3D coarse stage; the 10-interval one
         // takes IPOPT's own mu oracle, history and acceptable level.
         assert_eq!(two.coarse_stage(1).options, three.coarse_stage(0).options);
@@ -832,6 +835,15 @@ mod tests {
         assert_eq!(get("mu_oracle"), Some(OptionValue::Str("quality-function".into())));
         assert_eq!(get("limited_memory_max_history"), Some(OptionValue::Int(6)));
         assert_eq!(get("jacobian_regularization_value"), Some(OptionValue::Num(1e-8)));
+        // Every stage orders by SCOTCH but the quasi-random guess's half
+        // cycle, which keeps IPOPT's and MUMPS's defaults.
+        assert_eq!(get("mumps_pivot_order"), Some(OptionValue::Int(3)));
+        assert_eq!(
+            two.coarse_stage(1).options.iter().find(|(n, _)| n == "mumps_pivot_order").map(|(_, v)| v.clone()),
+            Some(OptionValue::Int(3))
+        );
+        let half = two.half_cycle_stage();
+        assert_eq!((half.exact_hessian, half.options), (false, vec![]));
         // The written settings repeat it.
         let (s, _) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
         let text = settings_toml(&s, &two, Path::new("m.osim"), "quasi-random");

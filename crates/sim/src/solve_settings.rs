@@ -122,7 +122,11 @@ impl SolveSettings {
     /// PredSim's (IPOPT's limited-memory Hessian, its gradient-based
     /// objective scaling, no other options). From BCN_CP1's quasi-random
     /// guess this stage walks (cycle 1.12 s) where the coarse stages'
-    /// options make it shuffle (cycle 0.78 s); docs/benchmarks.md.
+    /// options make it shuffle (cycle 0.78 s); docs/benchmarks.md. It keeps
+    /// MUMPS's automatic ordering too: with SCOTCH's its iterations took a
+    /// quarter of the time, but the other rounding led gait1018 to an
+    /// optimum of 17,690 instead of 1722 and BCN_CP1's next stage to 319
+    /// iterations instead of 102.
     pub fn half_cycle_stage(&self) -> SolveSettings {
         SolveSettings {
             exact_hessian: false,

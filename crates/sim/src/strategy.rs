@@ -9,6 +9,21 @@ use crate::solve_settings::SolveSettings;
 use predgait_formats::sim_config::StrategyName;
 use predgait_ipopt::OptionValue;
 
+/// MUMPS's fill-reducing ordering in every stage of predgait's strategies
+/// (but a quasi-random guess's half cycle, [`SolveSettings::half_cycle_stage`]):
+/// SCOTCH's nested dissection (`mumps_pivot_order` 3). MUMPS's automatic
+/// choice (7) is SCOTCH already on the 25- and 100-interval 2D stages (the
+/// same solution to the last bit) and approximate minimum fill (AMF, 2;
+/// again the same solution) on the 10-interval ones (2797 variables), whose
+/// iterations then take about twice as long (BCN_CP1 from its IK: 11.6 s against 6.2 s for the
+/// stage; docs/benchmarks.md). AMD, AMF, QAMD and PORD were slower on the
+/// 100 intervals.
+pub const ORDERING: (&str, i32) = ("mumps_pivot_order", 3);
+
+fn ordering() -> (String, OptionValue) {
+    (ORDERING.0.into(), OptionValue::Int(ORDERING.1))
+}
+
 /// A strategy: the settings it changes from [`SolveSettings::default`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Strategy {
@@ -19,7 +34,8 @@ pub struct Strategy {
     pub mesh_continuation: Vec<usize>,
     pub quasi_random_half_cycle: bool,
     pub coarse_exact_hessian: Vec<bool>,
-    /// The problem's mesh's options.
+    /// The problem's mesh's options (in name order, as a written
+    /// settings.toml has them).
     pub options: Vec<(String, OptionValue)>,
     /// The coarse stages' options (over `options`): one value for every
     /// stage, or one per stage.
@@ -61,6 +77,7 @@ impl Strategy {
     ///   predgait's form otherwise keeps tol 1e-4 that much stricter.
     /// - Each iteration's inertia correction starts from the last one that
     ///   worked (`carry_inertia_correction`).
+    /// - Every stage: SCOTCH's ordering ([`ORDERING`]).
     /// - Fine stage: no MUMPS scaling; the adaptive mu falls back to its
     ///   monotone mode on IPOPT's KKT-error test; the KKT systems carry a
     ///   fixed constraint regularization −δ_c·I, δ_c = 1e-5, in every
@@ -84,6 +101,7 @@ impl Strategy {
                 ("adaptive_mu_globalization".into(), s("kkt-error")),
                 ("jacobian_regularization_exponent".into(), OptionValue::Num(0.0)),
                 ("jacobian_regularization_value".into(), OptionValue::Num(1e-5)),
+                ordering(),
                 ("mumps_scaling".into(), OptionValue::Int(0)),
                 ("perturb_always_cd".into(), s("yes")),
             ],
@@ -148,7 +166,7 @@ impl Strategy {
             mesh_continuation: vec![10, 25],
             quasi_random_half_cycle: true,
             coarse_exact_hessian: vec![false, true],
-            options: vec![("mumps_scaling".into(), OptionValue::Int(0))],
+            options: vec![ordering(), ("mumps_scaling".into(), OptionValue::Int(0))],
             ..three_d
         }
     }

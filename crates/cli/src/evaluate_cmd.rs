@@ -10,14 +10,15 @@ use std::path::PathBuf;
 /// The cost and physics of the problem at a given trajectory, without optimizing
 #[derive(clap::Args, Debug, Clone)]
 pub struct EvaluateArgs {
-    /// A predgait output folder (its solution.bin and settings.toml) or a PredSim solution exported per mesh
-    /// point (summary.json, kinematics_rad.csv, muscles_*.csv, …)
-    #[arg(long, value_name = "DIR")]
+    /// A predgait output folder (its solution.bin and settings.toml), predgait's kinematics.mot (with speeds.sto,
+    /// muscles.sto and actuators.sto beside it), or a PredSim solution exported per mesh point (summary.json,
+    /// kinematics_rad.csv, muscles_*.csv, …)
+    #[arg(long, value_name = "DIR|kinematics.mot")]
     pub trajectory: PathBuf,
     /// The OpenSim model (default: models/registry/gait9dof18musc.osim, or $PREDGAIT_DEFAULT_MODEL)
     #[arg(long, value_name = "MODEL.osim")]
     pub model: Option<PathBuf>,
-    /// The problem's settings (default: DIR/settings.toml when DIR has one)
+    /// The problem's settings (default: settings.toml in DIR or beside kinematics.mot, when there is one)
     #[arg(long, value_name = "SIM.toml")]
     pub config: Option<PathBuf>,
     /// The imposed average speed (m/s; overrides the settings')
@@ -33,7 +34,9 @@ pub fn run(args: &EvaluateArgs) -> Result<(), String> {
         Some(p) => p.clone(),
         None => crate::model_cmd::default_model_path()?,
     };
-    let own_settings = args.trajectory.join("settings.toml");
+    // A folder's settings, or those beside a kinematics.mot.
+    let folder = if args.trajectory.is_file() { args.trajectory.parent().unwrap_or(std::path::Path::new(".")) } else { &args.trajectory };
+    let own_settings = folder.join("settings.toml");
     let config = args.config.clone().or_else(|| own_settings.is_file().then_some(own_settings));
     let mut settings = match &config {
         Some(c) => predgait_sim::config::read_config(c).map_err(|e| e.to_string())?.0,

@@ -58,6 +58,18 @@ impl ActivationDynamics {
         }
     }
 
+    /// The activation rate whose excitation is `e` at activation `a`: the
+    /// inverse of [`Self::excitation_from_activation`], ȧ = (e − a)/(τ_act z)
+    /// for e ≥ a, ȧ = (e − a) z/τ_deact for e < a.
+    pub fn activation_rate_from_excitation(&self, a: f64, e: f64) -> f64 {
+        let z = 0.5 + 1.5 * a;
+        if e >= a {
+            (e - a) / (self.activation_time_constant * z)
+        } else {
+            (e - a) * z / self.deactivation_time_constant
+        }
+    }
+
     /// The excitation giving `adot` at `a` in the smoothed model (solves
     /// derivative(e, a) = adot by Newton on e, bracketed in [a − 1, a + 1]).
     pub fn excitation_from_activation_smoothed(&self, a: f64, adot: f64) -> f64 {
@@ -89,6 +101,10 @@ mod tests {
         // Non-smoothed inverse is exact against the non-smoothed rate.
         let (lo, hi) = ad.derivative_bounds(0.3f64);
         assert!((ad.excitation_from_activation(0.3, hi) - 1.0).abs() < 1e-12);
+        for (a, adot) in [(0.3, hi), (0.3, lo), (0.05, 0.0), (0.7, 2.5), (0.7, -4.0)] {
+            let e = ad.excitation_from_activation(a, adot);
+            assert!((ad.activation_rate_from_excitation(a, e) - adot).abs() < 1e-12 * (1.0 + adot.abs()), "{a} {adot}");
+        }
         assert!(ad.excitation_from_activation(0.3, lo).abs() < 1e-12);
     }
 }

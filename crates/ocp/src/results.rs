@@ -18,6 +18,12 @@ pub struct Trajectories {
     pub activation: Vec<Vec<f64>>,
     pub excitation: Vec<Vec<f64>>,
     pub tendon_force: Vec<Vec<f64>>,
+    /// dFᵀ/dt (N/s): F_max · dF̃ᵀ/dt at the collocation point ending at the
+    /// mesh point (the first takes the cycle's last).
+    pub tendon_force_rate: Vec<Vec<f64>>,
+    /// Activation actuators' activation and excitation, in state order.
+    pub actuator_activation: Vec<Vec<f64>>,
+    pub actuator_excitation: Vec<Vec<f64>>,
     /// Ground reaction force on each side (r, l), in ground: [fx, fy, fz].
     pub grf: Vec<[[f64; 3]; 2]>,
     /// Total muscle metabolic rate (W, without basal).
@@ -38,6 +44,9 @@ pub fn trajectories(nlp: &GaitNlp, x: &[f64]) -> Trajectories {
         activation: vec![],
         excitation: vec![],
         tendon_force: vec![],
+        tendon_force_rate: vec![],
+        actuator_activation: vec![],
+        actuator_excitation: vec![],
         grf: vec![],
         metabolic_rate: vec![],
     };
@@ -60,7 +69,11 @@ pub fn trajectories(nlp: &GaitNlp, x: &[f64]) -> Trajectories {
                 })
                 .collect(),
         );
-        tr.tendon_force.push((0..l.nm).map(|m| inp[l.ft(m)] * nlp.dynamics.muscles.params[m].max_isometric_force).collect());
+        let f_max = |m: usize| nlp.dynamics.muscles.params[m].max_isometric_force;
+        tr.tendon_force.push((0..l.nm).map(|m| inp[l.ft(m)] * f_max(m)).collect());
+        tr.tendon_force_rate.push((0..l.nm).map(|m| inp[l.dft(m)] * f_max(m)).collect());
+        tr.actuator_activation.push((0..l.na).map(|a| inp[l.aa(a)]).collect());
+        tr.actuator_excitation.push((0..l.na).map(|a| inp[l.ea(a)]).collect());
         tr.metabolic_rate.push((0..l.nm).map(|m| out[l.out_edot(m)]).sum());
         let q = &inp[..l.nq];
         let qd = &inp[l.nq..2 * l.nq];
@@ -105,14 +118,29 @@ fn mirror_second_half(nlp: &GaitNlp, tr: &mut Trajectories) {
             })
             .collect();
         tr.q.push(q);
-        let (a, e, f) = (
+        let (a, e, f, df) = (
             mirror(&tr.activation[k], &muscle_source),
             mirror(&tr.excitation[k], &muscle_source),
             mirror(&tr.tendon_force[k], &muscle_source),
+            mirror(&tr.tendon_force_rate[k], &muscle_source),
         );
         tr.activation.push(a);
         tr.excitation.push(e);
         tr.tendon_force.push(f);
+        tr.tendon_force_rate.push(df);
+        // An actuator's activation takes its mirror state's sign (a
+        // sideways bending actuator's torque flips).
+        let actuators = |v: &[f64]| -> Vec<f64> {
+            (0..l.na)
+                .map(|j| {
+                    let (src, sign) = map[l.aa(j)];
+                    sign * v[src - l.aa(0)]
+                })
+                .collect()
+        };
+        let (aa, ea) = (actuators(&tr.actuator_activation[k]), actuators(&tr.actuator_excitation[k]));
+        tr.actuator_activation.push(aa);
+        tr.actuator_excitation.push(ea);
         let g = tr.grf[k];
         tr.grf.push([[g[1][0], g[1][1], -g[1][2]], [g[0][0], g[0][1], -g[0][2]]]);
         tr.metabolic_rate.push(tr.metabolic_rate[k]);
@@ -178,26 +206,55 @@ pub fn cost_of_transport(tr: &Trajectories, mass: f64, distance: f64, basal: f64
     e / (mass * distance)
 }
 
-/// Write muscles.sto into `dir` (kinematics.mot, grf.mot and the other
-/// OpenSim files: [`crate::opensim_files::write_opensim_files`]).
+/// The title of muscles.sto.
+pub const MUSCLES_TITLE: &str = "predicted muscle excitation, activation, tendon force and its rate";
+/// The title of actuators.sto.
+pub const ACTUATORS_TITLE: &str = "predicted activation actuators' excitation and activation";
+
+/// Write muscles.sto (per muscle `_excitation`, `_activation`,
+/// `_tendon_force` in N, `_tendon_force_rate` in N/s) and, for a model with
+/// activation actuators, actuators.sto (per actuator `_excitation`,
+/// `_activation`) into `dir`; kinematics.mot, grf.mot and the other OpenSim
+/// files: [`crate::opensim_files::write_opensim_files`]. Together with
+/// kinematics.mot and speeds.sto they hold the mesh points' states and
+/// controls ([`crate::evaluate::MeshTrajectory`]).
 pub fn write_trajectories(nlp: &GaitNlp, tr: &Trajectories, dir: &Path) -> std::io::Result<()> {
     let model = &nlp.dynamics.model;
     let mut mlabels = vec!["time".to_string()];
     for m in &model.muscles {
-        mlabels.push(format!("{}_excitation", m.name));
-        mlabels.push(format!("{}_activation", m.name));
-        mlabels.push(format!("{}_tendon_force", m.name));
+        for what in ["excitation", "activation", "tendon_force", "tendon_force_rate"] {
+            mlabels.push(format!("{}_{what}", m.name));
+        }
     }
     let mrows: Vec<Vec<f64>> = (0..tr.time.len())
         .map(|k| {
             let mut r = vec![tr.time[k]];
             for m in 0..model.muscles.len() {
-                r.extend([tr.excitation[k][m], tr.activation[k][m], tr.tendon_force[k][m]]);
+                r.extend([tr.excitation[k][m], tr.activation[k][m], tr.tendon_force[k][m], tr.tendon_force_rate[k][m]]);
             }
             r
         })
         .collect();
-    write_storage(&dir.join("muscles.sto"), "predicted muscle excitation, activation and tendon force", &mlabels, &mrows, false)
+    write_storage(&dir.join("muscles.sto"), MUSCLES_TITLE, &mlabels, &mrows, false)?;
+    if nlp.layout.na == 0 {
+        return Ok(());
+    }
+    let mut alabels = vec!["time".to_string()];
+    for &j in &nlp.dynamics.activation_actuators {
+        let name = &nlp.dynamics.forces.actuators[j].name;
+        alabels.push(format!("{name}_excitation"));
+        alabels.push(format!("{name}_activation"));
+    }
+    let arows: Vec<Vec<f64>> = (0..tr.time.len())
+        .map(|k| {
+            let mut r = vec![tr.time[k]];
+            for a in 0..nlp.layout.na {
+                r.extend([tr.actuator_excitation[k][a], tr.actuator_activation[k][a]]);
+            }
+            r
+        })
+        .collect();
+    write_storage(&dir.join("actuators.sto"), ACTUATORS_TITLE, &alabels, &arows, false)
 }
 
 #[cfg(test)]
@@ -214,6 +271,9 @@ mod tests {
             activation: vec![],
             excitation: vec![],
             tendon_force: vec![],
+            tendon_force_rate: vec![],
+            actuator_activation: vec![],
+            actuator_excitation: vec![],
             grf: vec![],
             metabolic_rate: vec![100.0, 200.0, 300.0],
         };

@@ -1,11 +1,13 @@
 //! `predgait evaluate`: the problem's cost, constraint violations and
 //! physics at a given trajectory, without optimizing — predgait's own
-//! solution (an output folder's solution.bin: every variable, exact) or
-//! PredSim's exported one (a folder of per-mesh-point CSV tables,
+//! solution (an output folder's solution.bin: every variable, exact), its
+//! OpenSim tables at the mesh points (kinematics.mot, speeds.sto,
+//! muscles.sto, actuators.sto: [`MotionTables`]) or PredSim's exported one (a folder of per-mesh-point CSV tables,
 //! [`PredSimSolution`]), which is also compared with PredSim's own figures
 //! there: cost terms, per-muscle metabolic rates and heat terms, MTU
 //! quantities, joint torques and ground reaction forces.
 
+use crate::motion_tables::MotionTables;
 use crate::SimError;
 use predgait_formats::{FormatError, PredSimSolution};
 use predgait_model::Model;
@@ -20,21 +22,32 @@ use std::path::{Path, PathBuf};
 pub enum TrajectorySource {
     /// predgait's solution file (an output folder's solution.bin).
     Solution(PathBuf),
+    /// predgait's OpenSim tables at the mesh points (a kinematics.mot and
+    /// the tables beside it).
+    Tables(Box<MotionTables>),
     /// PredSim's solution exported per mesh point.
     PredSim(Box<PredSimSolution>),
 }
 
 impl TrajectorySource {
-    /// The trajectory in `dir`: predgait's output folder (solution.bin) or
-    /// a PredSim export (summary.json and kinematics_rad.csv).
-    pub fn open(dir: &Path) -> Result<TrajectorySource, SimError> {
+    /// The trajectory at `path`: a kinematics.mot file (predgait's tables
+    /// beside it), or a folder: predgait's output folder (its solution.bin;
+    /// without one, its kinematics.mot) or a PredSim export (summary.json
+    /// and kinematics_rad.csv).
+    pub fn open(path: &Path) -> Result<TrajectorySource, SimError> {
+        if path.is_file() {
+            return Ok(TrajectorySource::Tables(Box::new(MotionTables::read(path)?)));
+        }
+        let dir = path;
         if dir.join("solution.bin").is_file() {
             Ok(TrajectorySource::Solution(dir.join("solution.bin")))
         } else if dir.join("kinematics_rad.csv").is_file() {
             Ok(TrajectorySource::PredSim(Box::new(PredSimSolution::read(dir)?)))
+        } else if dir.join("kinematics.mot").is_file() {
+            Ok(TrajectorySource::Tables(Box::new(MotionTables::read(&dir.join("kinematics.mot"))?)))
         } else {
             Err(SimError::Problem(format!(
-                "{}: neither a predgait output folder (solution.bin) nor a PredSim solution export (summary.json, kinematics_rad.csv, muscles_*.csv)",
+                "{}: neither a predgait output folder (solution.bin, or kinematics.mot with speeds.sto and muscles.sto) nor a PredSim solution export (summary.json, kinematics_rad.csv, muscles_*.csv)",
                 dir.display()
             )))
         }
@@ -69,6 +82,18 @@ pub fn evaluate_trajectory(model: &Path, settings: &SimulationSettings, source: 
                 predsim: None,
             })
         }
+        TrajectorySource::Tables(tables) => {
+            let mut nlp = build(model, settings)?;
+            let tr = tables.trajectory(&nlp)?;
+            let evaluation =
+                evaluate(&mut nlp, &tr).map_err(|e| SimError::Problem(format!("{}: {e}", tables.kinematics.file.display())))?;
+            Ok(EvaluationReport {
+                trajectory: tables.kinematics.file.display().to_string(),
+                collocation_points: REBUILT,
+                evaluation,
+                predsim: None,
+            })
+        }
         TrajectorySource::PredSim(sol) => {
             let s = SimulationSettings { mesh_intervals: sol.summary.mesh_times_of_one_cycle, ..settings.clone() };
             let mut nlp = build(model, &s)?;
@@ -77,14 +102,18 @@ pub fn evaluate_trajectory(model: &Path, settings: &SimulationSettings, source: 
             let predsim = compare_with_predsim(&nlp, &evaluation, sol, &tr)?;
             Ok(EvaluationReport {
                 trajectory: sol.dir.display().to_string(),
-                collocation_points:
-                    "rebuilt from the mesh points: q, q̇ and q̈ as their collocation polynomials (exact), a linear (exact), F̃ᵀ cubic Hermite",
+                collocation_points: REBUILT,
                 evaluation,
                 predsim: Some(predsim),
             })
         }
     }
 }
+
+/// How a trajectory given at the mesh points reaches the collocation points
+/// ([`predgait_ocp::evaluate::collocation_vector`]).
+const REBUILT: &str =
+    "rebuilt from the mesh points: q, q̇ and q̈ as their collocation polynomials (exact), a linear (exact), F̃ᵀ cubic Hermite";
 
 fn build(model: Model, s: &SimulationSettings) -> Result<GaitNlp, SimError> {
     build_with_guess(model, s, &Guess::QuasiRandom).map_err(SimError::Problem)

@@ -39,6 +39,7 @@ pub mod evaluate;
 pub mod executor;
 pub mod job;
 pub mod mesh_solve;
+pub mod motion_tables;
 pub mod output_folder;
 pub mod personalization;
 mod plot;

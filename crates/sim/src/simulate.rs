@@ -39,13 +39,14 @@ pub struct Simulation {
 }
 
 /// The files of the selected guess's solve that become the run's results.
-const RESULT_FILES: [&str; 9] = [
+const RESULT_FILES: [&str; 10] = [
     "kinematics.mot",
     "grf.mot",
     "external_loads.xml",
     "joint_torques.sto",
     "speeds.sto",
     "muscles.sto",
+    "actuators.sto",
     "settings.toml",
     "kinematics.svg",
     "solution.bin",

@@ -65,6 +65,16 @@ pub enum MuscleCurvesName {
     Opensim,
 }
 
+/// The activation dynamics of the activation-rate bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActivationDynamicsName {
+    /// De Groote et al. (2009), PredSim's: −a/τ_deact ≤ ȧ ≤ (1 − a)/τ_act.
+    Predsim,
+    /// De Groote et al. (2016), OpenSim's DeGrooteFregly2016Muscle.
+    DeGroote2016,
+}
+
 /// `[simulation]`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -118,6 +128,8 @@ pub struct SimulationSection {
     pub tendon_stiffness_scale: Option<BTreeMap<String, f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub muscle_curves: Option<MuscleCurvesName>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub activation_dynamics: Option<ActivationDynamicsName>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub activation_dynamics_smoothing: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]

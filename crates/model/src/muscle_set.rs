@@ -40,6 +40,7 @@ impl MuscleSet {
                 activation_time_constant: m.spec.activation_time_constant,
                 deactivation_time_constant: m.spec.deactivation_time_constant,
                 smoothing: m.spec.activation_dynamics_smoothing.unwrap_or(0.1),
+                model: crate::activation::ActivationModel::DeGroote2016,
             })
             .collect();
         MuscleSet {

@@ -381,14 +381,14 @@ impl PointDynamics {
     /// `−moment_arms[j] · tendon_force` on the spanned coordinates.
     pub fn eval_muscle<T: Scalar>(&self, m: usize, q: &[T], qd: &[T], [a, ft, da, dft]: [T; 4]) -> MuscleOutputs<T> {
         let st = self.muscle_state(m, q, qd, [a, ft, dft]);
-        // Activation-rate bounds (De Groote 2016): with z = 0.5 + 1.5a,
-        // ȧ τ_act z − (1 − a) ≤ 0 and ȧ τ_deact / z + a ≥ 0.
+        // Activation-rate bounds of the activation model (PredSim's De
+        // Groote 2009 or De Groote 2016): upper ≤ 0, lower ≥ 0.
         let ad: &ActivationDynamics = &self.muscles.activation[m];
-        let z = a * 1.5 + 0.5;
+        let (activation_rate_upper, activation_rate_lower) = ad.bound_rows(a, da);
         MuscleOutputs {
             hill_residual: st.mtu.equilibrium_residual,
-            activation_rate_upper: da * z * ad.activation_time_constant + a - 1.0,
-            activation_rate_lower: da * ad.deactivation_time_constant / z + a,
+            activation_rate_upper,
+            activation_rate_lower,
             metabolic_rate: st.metabolic.total,
             tendon_force: st.mtu.tendon_force,
             moment_arms: st.moment_arms,

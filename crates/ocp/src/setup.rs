@@ -7,6 +7,7 @@ use crate::names::{flips_sign_in_mirror, unknown_name};
 pub use crate::names::{matches_unsided, mirror_name};
 use crate::point::{DistanceConstraint, PointDynamics};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
+use predgait_model::activation::ActivationModel;
 use predgait_model::force_elements::{ActuatorKind, ForceElements, PassiveElement};
 use predgait_model::metabolics::{linear_fiber_length_dependence, MetabolicsSettings};
 use predgait_model::muscle_set::MuscleSet;
@@ -157,6 +158,9 @@ pub struct SimulationSettings {
     /// tendon strain at one normalized force as OpenSim.
     pub tendon_stiffness: Option<f64>,
     pub muscle_curves: MuscleCurvesChoice,
+    /// The activation-rate bounds' dynamics (and the excitation written
+    /// out): PredSim's De Groote 2009 by default.
+    pub activation_model: ActivationModel,
     pub activation_dynamics_smoothing: f64,
     pub metabolic_smoothing: f64,
     pub metabolic_model: MetabolicModel,
@@ -217,6 +221,7 @@ impl Default for SimulationSettings {
             tendon_stiffness_scale: Vec::new(),
             tendon_stiffness: Some(35.0),
             muscle_curves: MuscleCurvesChoice::PredSim,
+            activation_model: ActivationModel::DeGroote2009,
             activation_dynamics_smoothing: 10.0,
             metabolic_smoothing: 10.0,
             metabolic_model: MetabolicModel::PredSim,
@@ -445,6 +450,7 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
             }
         }
         muscles.activation[k].smoothing = s.activation_dynamics_smoothing;
+        muscles.activation[k].model = s.activation_model;
     }
     for o in &s.muscle_overrides {
         if s.removed_muscles.iter().any(|r| matches_unsided(&o.muscle, r)) {

@@ -5,11 +5,12 @@
 use crate::solve_settings::SolveSettings;
 use crate::strategy::Strategy;
 use predgait_formats::sim_config::{
-    BoundsRow, ContactSection, DistanceEntry, GaitCycle, Hessian, IpoptSection, MetabolicModelName, MuscleCurvesName, ObjectiveScaling,
-    PerStage, SimulationSection, StrategyName, WeightsSection,
+    ActivationDynamicsName, BoundsRow, ContactSection, DistanceEntry, GaitCycle, Hessian, IpoptSection, MetabolicModelName,
+    MuscleCurvesName, ObjectiveScaling, PerStage, SimulationSection, StrategyName, WeightsSection,
 };
 use predgait_formats::{FormatError, SimConfig};
 use predgait_ipopt::OptionValue;
+use predgait_model::activation::ActivationModel;
 use predgait_ocp::bounds::{CoordinateBounds, CoordinateBoundsSource};
 use predgait_ocp::setup::{ContactOverride, DistanceSpec, MetabolicModel, MuscleCurvesChoice, SimulationSettings};
 use std::collections::BTreeMap;
@@ -206,6 +207,12 @@ fn resolve_simulation(t: &SimulationSection, path: &Path, c: &Check, s: &mut Sim
     }
     if let Some(v) = t.metabolic_smoothing {
         s.metabolic_smoothing = c.positive(v, &key("metabolic_smoothing"))?;
+    }
+    if let Some(a) = t.activation_dynamics {
+        s.activation_model = match a {
+            ActivationDynamicsName::Predsim => ActivationModel::DeGroote2009,
+            ActivationDynamicsName::DeGroote2016 => ActivationModel::DeGroote2016,
+        };
     }
     if let Some(c) = t.muscle_curves {
         s.muscle_curves = match c {
@@ -523,6 +530,10 @@ pub fn to_config(s: &SimulationSettings, ip: &SolveSettings) -> SimConfig {
         predsim_limit_torques: Some(s.predsim_limit_torques),
         tendon_stiffness: s.tendon_stiffness,
         tendon_stiffness_scale: (!s.tendon_stiffness_scale.is_empty()).then(|| map(&s.tendon_stiffness_scale)),
+        activation_dynamics: Some(match s.activation_model {
+            ActivationModel::DeGroote2009 => ActivationDynamicsName::Predsim,
+            ActivationModel::DeGroote2016 => ActivationDynamicsName::DeGroote2016,
+        }),
         activation_dynamics_smoothing: Some(s.activation_dynamics_smoothing),
         metabolic_smoothing: Some(s.metabolic_smoothing),
         muscle_curves: Some(match s.muscle_curves {

@@ -64,6 +64,25 @@ fn cost_terms_at_predsim_job30() {
     for (var, amount) in &r.evaluation.bound_violations {
         assert!(*amount < 2e-8, "{var}: {amount}");
     }
+    // PredSim's activation-rate bounds (De Groote 2009, the default) hold
+    // at its optimum to rounding.
+    for kind in ["activation-rate lower bound of", "activation-rate upper bound of"] {
+        assert!(v[kind] < 1e-8, "{kind}: {}", v[kind]);
+    }
+}
+
+#[test]
+fn de_groote_2016s_activation_bounds_cut_predsims_optimum_off() {
+    let (Some(model), Some(dir)) = (shared("models/cp/BCN_CP1_PredSim.osim"), shared("data/cp/BCN_CP1/job30_solution")) else { return };
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/predsim-cp-2d.toml");
+    let (mut settings, _) = predgait_sim::config::read_config(&config).unwrap();
+    settings.speed = 1.124;
+    settings.activation_model = predgait_model::activation::ActivationModel::DeGroote2016;
+    let r = evaluate_trajectory(&model, &settings, &TrajectorySource::open(&dir).unwrap()).unwrap();
+    // Measured 5.72e-2 (scaled): the lower bound −a z/τ_deact is above
+    // PredSim's −a/τ_deact where a < 1/3.
+    let v = r.evaluation.largest_violation_by_kind["activation-rate lower bound of"];
+    assert!(v > 1e-2, "{v}");
 }
 
 #[test]

@@ -162,6 +162,23 @@ pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> R
     solve_read_guess(job, &load_guess(job.guess)?, exec, progress)
 }
 
+/// The problem of a quasi-random guess's half-cycle first stage, on `n`
+/// intervals: the problem's on a half cycle, with De Groote 2016's
+/// activation-rate bounds whatever the problem's. The stage makes a guess
+/// for the next one; it is no result. On PredSim's bounds it converged to
+/// poor optima from the quasi-random guess (gait1018: a 0.58 s cycle,
+/// objective 15,760; BCN_CP1: 3563 against 1439), and the full cycles
+/// after it to 15,073 and, after 331 s, 1647.8. From this stage they reach
+/// 1662.2 and 1645.8 on PredSim's bounds (docs/benchmarks.md).
+fn half_cycle_problem(s: &SimulationSettings, n: usize) -> SimulationSettings {
+    SimulationSettings {
+        mesh_intervals: n,
+        half_cycle: true,
+        activation_model: predgait_model::activation::ActivationModel::DeGroote2016,
+        ..s.clone()
+    }
+}
+
 /// [`solve_guess`] with `job.guess` already read into `guess`.
 fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dyn Progress) -> Result<Summary, SimError> {
     let ip = job.solve;
@@ -183,7 +200,8 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
         }
         let half = half_first && stages.is_empty();
         let coarse_ip = if half { ip.half_cycle_stage() } else { ip.coarse_stage(stage) };
-        let coarse = SimulationSettings { mesh_intervals: n, half_cycle: half || job.settings.half_cycle, ..job.settings.clone() };
+        let coarse =
+            if half { half_cycle_problem(&job.settings, n) } else { SimulationSettings { mesh_intervals: n, ..job.settings.clone() } };
         let dir = job.out.join(format!("mesh-{n}"));
         if !job.quiet {
             let cycle = if half { " (half gait cycle)" } else { "" };
@@ -248,6 +266,7 @@ mod tests {
     use crate::progress::{Progress, Silent};
     use crate::solve_settings::SolveSettings;
     use predgait_formats::Summary;
+    use predgait_model::activation::ActivationModel;
     use predgait_ocp::setup::{Guess, SimulationSettings};
     use std::sync::Mutex;
 
@@ -257,11 +276,12 @@ mod tests {
         status: &'static str,
         asked: Mutex<Vec<usize>>,
         cycles: Mutex<Vec<(bool, bool)>>,
+        activation: Mutex<Vec<ActivationModel>>,
     }
 
     impl Stages {
         fn new(status: &'static str) -> Stages {
-            Stages { status, asked: Mutex::new(Vec::new()), cycles: Mutex::new(Vec::new()) }
+            Stages { status, asked: Mutex::new(Vec::new()), cycles: Mutex::new(Vec::new()), activation: Mutex::new(Vec::new()) }
         }
     }
 
@@ -269,6 +289,7 @@ mod tests {
         fn solve(&self, job: &Job, _label: &str, _progress: &dyn Progress) -> Result<Summary, SimError> {
             self.asked.lock().unwrap().push(job.settings.mesh_intervals);
             self.cycles.lock().unwrap().push((job.settings.half_cycle, job.solve.exact_hessian));
+            self.activation.lock().unwrap().push(job.settings.activation_model);
             let text = format!(
                 r#"{{"converged": false, "status": "{}", "iterations": 7, "objective": 123.0, "speed": 1.2,
                 "gait_cycle_duration": 1.0, "stride_length": 1.2, "stance_percent": {{"r": 60.0, "l": 60.0}},
@@ -333,6 +354,10 @@ mod tests {
             // (half cycle, exact Hessian): the first stage, the 25 intervals, the 100.
             assert_eq!(*exec.cycles.lock().unwrap(), vec![first, (false, true), (false, true)], "{guess}");
             assert_eq!(s.mesh_continuation.iter().map(|st| st.half_cycle).collect::<Vec<_>>(), vec![first.0, false], "{guess}");
+            // The half cycle on De Groote 2016's activation bounds, the
+            // problem's (PredSim's) after it.
+            let (p, h) = (ActivationModel::DeGroote2009, ActivationModel::DeGroote2016);
+            assert_eq!(*exec.activation.lock().unwrap(), vec![if first.0 { h } else { p }, p, p], "{guess}");
         }
         // A half-cycle problem has nothing to mirror into.
         let half = SimulationSettings { half_cycle: true, ..settings.clone() };
@@ -340,6 +365,7 @@ mod tests {
         let job = job(&half, &solve, "quasi-random", &dir);
         solve_guess(&job, &exec, &Silent).unwrap();
         assert_eq!(*exec.cycles.lock().unwrap(), vec![(true, false), (true, true), (true, true)]);
+        assert_eq!(*exec.activation.lock().unwrap(), vec![ActivationModel::DeGroote2009; 3]);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

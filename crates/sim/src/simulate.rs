@@ -201,7 +201,7 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
         let half = half_first && stages.is_empty();
         let coarse_ip = if half { ip.half_cycle_stage() } else { ip.coarse_stage(stage) };
         let coarse =
-            if half { half_cycle_problem(&job.settings, n) } else { SimulationSettings { mesh_intervals: n, ..job.settings.clone() } };
+            if half { half_cycle_problem(job.settings, n) } else { SimulationSettings { mesh_intervals: n, ..job.settings.clone() } };
         let dir = job.out.join(format!("mesh-{n}"));
         if !job.quiet {
             let cycle = if half { " (half gait cycle)" } else { "" };

@@ -186,6 +186,16 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
         return exec.solve_on_mesh(job, guess, "", progress);
     }
     let fine = ip.fine_stage();
+    // PredSim's solution is a trajectory on the problem's own mesh (its
+    // rows are checked against it), every state and control: the problem's
+    // mesh from it, without coarse stages.
+    if crate::mesh_solve::predsim_export_of(job.guess).is_some() {
+        if !job.quiet {
+            progress.note("mesh continuation: none, PredSim's solution is on the problem's mesh");
+        }
+        let summary = exec.solve_on_mesh(&job.with(job.settings, &fine, job.guess, job.out), guess, "", progress)?;
+        return write_run(job, summary);
+    }
     let mut from = job.guess.to_string();
     let mut stages = Vec::new();
     // The quasi-random guess is the same on both sides: its first stage may
@@ -246,11 +256,16 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
     }
     let mut summary = exec.solve_on_mesh(&job.with(job.settings, &fine, &from, job.out), &Guess::QuasiRandom, "", progress)?;
     summary.total_solve_seconds = Some(stages.iter().map(|s| s.solve_seconds).sum::<f64>() + summary.solve_seconds);
-    summary.guess = job.guess.to_string();
     summary.mesh_continuation = stages;
-    // The settings that repeat the whole run, stages included.
+    write_run(job, summary)
+}
+
+/// Write the guess's summary.json and the settings that repeat the whole
+/// run (the strategy's stages included) into `job.out`.
+fn write_run(job: &Job, mut summary: Summary) -> Result<Summary, SimError> {
+    summary.guess = job.guess.to_string();
     let settings = job.out.join("settings.toml");
-    std::fs::write(&settings, crate::config::settings_toml(job.settings, ip, job.model, job.guess))
+    std::fs::write(&settings, crate::config::settings_toml(job.settings, job.solve, job.model, job.guess))
         .map_err(|e| SimError::io(&settings, e))?;
     let file = job.out.join("summary.json");
     summary.write(&file).map_err(|e| SimError::io(&file, e))?;
@@ -334,6 +349,29 @@ mod tests {
             assert_eq!(s.mesh_continuation.len(), 1);
             assert_eq!(Summary::read(&dir.join("summary.json")).unwrap().status, s.status);
         }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn predsims_solution_is_solved_on_the_problems_mesh_only() {
+        let dir = std::env::temp_dir().join(format!("predgait-predsim-guess-{}", std::process::id()));
+        let export = dir.join("job30_solution");
+        std::fs::create_dir_all(&export).unwrap();
+        std::fs::write(export.join("kinematics_rad.csv"), "time\n0\n").unwrap();
+        let settings = SimulationSettings { mesh_intervals: 100, ..Default::default() };
+        let mut solve = SolveSettings::default();
+        crate::strategy::Strategy::two_d().apply(&mut solve);
+        let exec = Stages::new("Optimal Solution Found");
+        let guess = export.display().to_string();
+        let out = dir.join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        let s = solve_guess(&job(&settings, &solve, &guess, &out), &exec, &Silent).unwrap();
+        // The fine stage alone, with its own (exact) Hessian.
+        assert_eq!(*exec.asked.lock().unwrap(), vec![100]);
+        assert_eq!(*exec.cycles.lock().unwrap(), vec![(false, true)]);
+        assert!(s.mesh_continuation.is_empty());
+        assert_eq!(s.guess, guess);
+        assert!(out.join("settings.toml").is_file());
         std::fs::remove_dir_all(&dir).ok();
     }
 

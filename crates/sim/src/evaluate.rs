@@ -66,8 +66,9 @@ pub struct EvaluationReport {
 }
 
 /// Evaluate the problem of `model` with `settings` at `source`. For a PredSim
-/// export the mesh is the export's (its rows); for a predgait solution the
-/// settings must be the solve's (its settings.toml).
+/// export or predgait's tables the problem is the full cycle on their mesh
+/// (their rows); for a predgait solution the settings must be the solve's
+/// (its settings.toml).
 pub fn evaluate_trajectory(model: &Path, settings: &SimulationSettings, source: &TrajectorySource) -> Result<EvaluationReport, SimError> {
     let model = predgait_model::load_model(model).map_err(SimError::Problem)?;
     match source {
@@ -83,7 +84,10 @@ pub fn evaluate_trajectory(model: &Path, settings: &SimulationSettings, source: 
             })
         }
         TrajectorySource::Tables(tables) => {
-            let mut nlp = build(model, settings)?;
+            // The tables hold one full cycle (a half-cycle solve's mirrored
+            // into one): its problem is the full cycle on their mesh.
+            let s = SimulationSettings { half_cycle: false, mesh_intervals: tables.mesh_intervals()?, ..settings.clone() };
+            let mut nlp = build(model, &s)?;
             let tr = tables.trajectory(&nlp)?;
             let evaluation =
                 evaluate(&mut nlp, &tr).map_err(|e| SimError::Problem(format!("{}: {e}", tables.kinematics.file.display())))?;

@@ -9,8 +9,12 @@ use predgait_sim::motion_tables::MotionTables;
 use std::path::{Path, PathBuf};
 
 fn nlp(model: &Path, mesh_intervals: usize) -> GaitNlp {
+    problem(model, mesh_intervals, false)
+}
+
+fn problem(model: &Path, mesh_intervals: usize, half_cycle: bool) -> GaitNlp {
     let model = predgait_model::load_model(model).unwrap();
-    let s = SimulationSettings { mesh_intervals, speed: 1.2, ..SimulationSettings::default() };
+    let s = SimulationSettings { mesh_intervals, speed: 1.2, half_cycle, ..SimulationSettings::default() };
     build_with_guess(model, &s, &Guess::QuasiRandom).unwrap()
 }
 
@@ -82,6 +86,28 @@ fn the_tables_give_back_the_mesh_points_states_and_controls() {
     std::fs::write(dir.join("muscles.sto"), text).unwrap();
     let e = MotionTables::read(&dir.join("kinematics.mot")).unwrap().trajectory(&nlp).unwrap_err().to_string();
     assert!(e.contains("muscles.sto") && e.contains("soleus_r_tendon_force_rate") && e.contains("missing"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_half_cycle_solves_tables_are_its_full_cycle() {
+    let model = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/registry/gait9dof18musc.osim");
+    let half = problem(&model, 4, true);
+    let x = varied(&half);
+    let dir = write(&half, &x, "half");
+    let tables = MotionTables::read(&dir.join("kinematics.mot")).unwrap();
+    assert_eq!(tables.mesh_intervals().unwrap(), 8);
+    let full = tables.trajectory(&problem(&model, 8, false)).unwrap();
+    let first = mesh_trajectory_of(&half, &x);
+    // The first half is the half cycle's own mesh points, the cycle twice its duration.
+    let halve = |v: &[Vec<f64>]| v[..4].to_vec();
+    assert!((full.duration - 2.0 * first.duration).abs() < 1e-8);
+    for (name, r, w) in
+        [("q", &full.q, &first.q), ("a", &full.a, &first.a), ("FTtilde", &full.ft, &first.ft), ("da/dt", &full.da, &first.da)]
+    {
+        let d = largest(&halve(r), w);
+        assert!(d < 2e-6, "{name}: {d:e}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -5,8 +5,8 @@
 
 use crate::executor::Executor;
 use crate::store::{
-    continues_from_gen, gen_half_cycle, gen_solution, gen_solves, plan, simulate_args, FailureNote, RecordedSettings, SolveRecord,
-    SolveSpec, Store, PERSONALIZED_MARK, RECORD,
+    continues_from_gen, gen_solution, gen_solves, gen_start, plan, simulate_args, FailureNote, RecordedSettings, SolveRecord, SolveSpec,
+    Store, PERSONALIZED_MARK, RECORD,
 };
 use crate::study_config::{GuessSpec, Study};
 use crate::variants::{variants, Alias};
@@ -85,12 +85,7 @@ fn settings(study: &Study, store: &Store, s: &SolveSpec) -> Result<RecordedSetti
         pass_personalization: study.pass_personalization,
         inputs: {
             let mut d = crate::inputs::solve_inputs(study, &p.file, &study.guesses[s.guess], &measured)?;
-            let start = match study.guesses[s.guess] {
-                GuessSpec::GenSolution => Some(gen_solution(study, store, &s.participant)?),
-                GuessSpec::QuasiRandom => gen_half_cycle(store, s)?,
-                GuessSpec::Measured | GuessSpec::File(_) => None,
-            };
-            if let Some(dir) = start {
+            if let Some(dir) = gen_start(study, store, s)? {
                 let file = dir.join("solution.bin");
                 d.insert(file.display().to_string(), crate::inputs::digest(&file)?);
             }

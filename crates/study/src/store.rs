@@ -143,14 +143,12 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
     let p = study.participants.iter().find(|p| p.id == s.participant).ok_or_else(|| format!("unknown participant {}", s.participant))?;
     let pdir = store.personalized_dir(&p.id);
     let model = pdir.join(format!("{}.osim", s.model));
-    let guess = match &study.guesses[s.guess] {
-        GuessSpec::QuasiRandom => match gen_half_cycle(store, s)? {
-            Some(stage) => stage.display().to_string(),
-            None => "quasi-random".to_string(),
-        },
-        GuessSpec::Measured => crate::study_config::absolute(p.measured_guess()).display().to_string(),
-        GuessSpec::File(f) => f.display().to_string(),
-        GuessSpec::GenSolution => gen_solution(study, store, &p.id)?.display().to_string(),
+    let guess = match (gen_start(study, store, s)?, &study.guesses[s.guess]) {
+        (Some(dir), _) => dir.display().to_string(),
+        (None, GuessSpec::Measured) => crate::study_config::absolute(p.measured_guess()).display().to_string(),
+        (None, GuessSpec::File(f)) => f.display().to_string(),
+        // (gen-solution always has GEN's folder, or gen_start failed.)
+        (None, GuessSpec::QuasiRandom | GuessSpec::GenSolution) => "quasi-random".to_string(),
     };
     let mut a = vec!["simulate".to_string(), "--model".into(), model.display().to_string()];
     if let Some(c) = &study.config {
@@ -169,6 +167,17 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         ]);
     }
     Ok(a)
+}
+
+/// The folder of the participant's GEN solve (or its stage) that a solve starts from: GEN's best
+/// for the gen-solution guess ([`gen_solution`]), GEN's half cycle for another model's
+/// quasi-random guess ([`gen_half_cycle`]); None for a guess of its own.
+pub fn gen_start(study: &Study, store: &Store, s: &SolveSpec) -> Result<Option<PathBuf>, String> {
+    match study.guesses[s.guess] {
+        GuessSpec::GenSolution => gen_solution(study, store, &s.participant).map(Some),
+        GuessSpec::QuasiRandom => gen_half_cycle(store, s),
+        GuessSpec::Measured | GuessSpec::File(_) => Ok(None),
+    }
 }
 
 /// Whether a solve starts from one of its participant's GEN solves, and so waits for them: the

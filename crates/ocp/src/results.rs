@@ -206,11 +206,6 @@ pub fn cost_of_transport(tr: &Trajectories, mass: f64, distance: f64, basal: f64
     e / (mass * distance)
 }
 
-/// The title of muscles.sto.
-pub const MUSCLES_TITLE: &str = "predicted muscle excitation, activation, tendon force and its rate";
-/// The title of actuators.sto.
-pub const ACTUATORS_TITLE: &str = "predicted activation actuators' excitation and activation";
-
 /// Write muscles.sto (per muscle `_excitation`, `_activation`,
 /// `_tendon_force` in N, `_tendon_force_rate` in N/s) and, for a model with
 /// activation actuators, actuators.sto (per actuator `_excitation`,
@@ -235,7 +230,7 @@ pub fn write_trajectories(nlp: &GaitNlp, tr: &Trajectories, dir: &Path) -> std::
             r
         })
         .collect();
-    write_storage(&dir.join("muscles.sto"), MUSCLES_TITLE, &mlabels, &mrows, false)?;
+    write_storage(&dir.join("muscles.sto"), "predicted muscle excitation, activation, tendon force and its rate", &mlabels, &mrows, false)?;
     if nlp.layout.na == 0 {
         return Ok(());
     }
@@ -254,7 +249,7 @@ pub fn write_trajectories(nlp: &GaitNlp, tr: &Trajectories, dir: &Path) -> std::
             r
         })
         .collect();
-    write_storage(&dir.join("actuators.sto"), ACTUATORS_TITLE, &alabels, &arows, false)
+    write_storage(&dir.join("actuators.sto"), "predicted activation actuators' excitation and activation", &alabels, &arows, false)
 }
 
 #[cfg(test)]

@@ -118,3 +118,28 @@ fn muscle_model_and_metabolics_equal_predsims_at_its_geometry() {
     let l = quantity(&r, "MTU length, exact path (not the surrogate)");
     assert!(l.relative_to_range < 4e-3 && l.relative_to_range > 1e-3, "{}", l.relative_to_range);
 }
+
+#[test]
+fn predsims_excitations_follow_from_its_activations_and_their_rates() {
+    // PredSim's muscles_e.csv is its De Groote 2009 (Raasch) excitation of
+    // muscles_a.csv and muscles_da.csv (computeExcitationRaasch), which the
+    // default activation model gives back; measured to 1.0e-12.
+    use predgait_model::activation::{ActivationDynamics, ActivationModel};
+    let Some(dir) = shared("data/cp/BCN_CP1/job30_solution") else { return };
+    let sol = predgait_formats::PredSimSolution::read(&dir).unwrap();
+    let ad = ActivationDynamics {
+        activation_time_constant: 0.015,
+        deactivation_time_constant: 0.06,
+        model: ActivationModel::DeGroote2009,
+        ..Default::default()
+    };
+    let mut largest = 0.0f64;
+    for m in &sol.summary.muscles {
+        let (a, da, e) = (sol.column("muscles_a", m).unwrap(), sol.column("muscles_da", m).unwrap(), sol.column("muscles_e", m).unwrap());
+        for k in 0..a.len() {
+            largest = largest.max((ad.excitation_from_activation(a[k], da[k]) - e[k]).abs());
+            assert!((ad.activation_rate_from_excitation(a[k], e[k]) - da[k]).abs() < 1e-9 * (1.0 + da[k].abs()), "{m} point {k}");
+        }
+    }
+    assert!(largest < 1e-10, "largest excitation difference {largest:e}");
+}

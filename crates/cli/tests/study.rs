@@ -191,6 +191,56 @@ fn gen_solution_guess_continues_the_other_models_from_gens_best() {
 }
 
 #[test]
+fn variant_solutions_continue_gen_from_each_distinct_models_best() {
+    let Some(()) = python_or_skip("variant_solutions_continue_gen_from_each_distinct_models_best") else { return };
+    let dir = scratch("variant-solutions");
+    let study = write_study(&dir, 1, None);
+    let text = std::fs::read_to_string(&study).unwrap();
+    let guesses = "guesses = [\"quasi-random\", \"measured\", \"gen-solution\", \"variant-solutions\"]";
+    std::fs::write(&study, text.replace("guesses = [\"quasi-random\", \"measured\"]", guesses)).unwrap();
+    let s = study.to_str().unwrap();
+    let log = dir.join("stand-in.log");
+    // No geometry model: G = GEN, WG = W, CG = C, WCG = WC. Guesses 3…9 are GEN from W, C, G, WC,
+    // WG, CG and WCG's best; only W's, C's and WC's are solves of their own.
+    let env = [("STAND_IN_NO_GEO", "1"), ("STAND_IN_LOG", log.to_str().unwrap())];
+    let o = run(&["study", "run", s, "--workers", "2"], &env);
+    ok(&o);
+    let mut ids = finished(&dir.join("out"));
+    ids.sort();
+    let gen: Vec<&String> = ids.iter().filter(|i| i.contains("__GEN__")).collect();
+    assert_eq!(gen, ["P1__GEN__g0", "P1__GEN__g1", "P1__GEN__g3", "P1__GEN__g4", "P1__GEN__g6"], "{ids:?}");
+    assert_eq!(ids.len(), 2 + 3 * 3 + 3, "{ids:?}");
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let lines: Vec<&str> = calls.lines().collect();
+    let at = |id: &str| lines.iter().position(|l| l.contains(&format!("/{id}."))).unwrap_or_else(|| panic!("{id} not solved: {calls}"));
+    // GEN from W's best (the stand-in's W: quasi-random, g0) once every W solve has ended; from
+    // C's best (measured, g1; its gen-solution solve ties and comes later)
+    assert!(lines[at("P1__GEN__g3")].contains("solves/P1__W__g0 "), "{calls}");
+    assert!(lines[at("P1__GEN__g4")].contains("solves/P1__C__g1 "), "{calls}");
+    assert!(["P1__W__g0", "P1__W__g1", "P1__W__g2"].iter().all(|w| at(w) < at("P1__GEN__g3")), "{calls}");
+    // The other models continue from GEN's best of its own guesses (g1), not from GEN's
+    // continued solves, which come after them.
+    assert!(lines[at("P1__W__g2")].contains("solves/P1__GEN__g1 "), "{calls}");
+    // GEN's kept solution: the first of its equal lowest (the stand-in's neighbouring basin).
+    let a = analysis(&dir.join("out"));
+    let gen = a["participants"][0]["models"].as_array().unwrap().iter().find(|r| r["model"] == "GEN").unwrap().clone();
+    assert_eq!((&gen["best"]["solve"], &gen["best"]["guess_label"]), (&Value::from("P1__GEN__g3"), &Value::from("W-solution")), "{gen}");
+    assert_eq!(gen["planned"], 5, "{gen}");
+    // Status: GEN from G's is none (G is GEN's model), GEN from WG's is GEN from W's.
+    let json: Value = serde_json::from_str(&ok(&run(&["study", "status", s, "--json"], &[]))).unwrap();
+    let find = |id: &str| json.as_array().unwrap().iter().find(|x| x["solve"] == id).unwrap().clone();
+    let g5 = find("P1__GEN__g5");
+    assert_eq!(g5["state"], "same-model", "{g5}");
+    assert!(g5["note"].as_str().unwrap().contains("G: same model as GEN"), "{g5}");
+    let g7 = find("P1__GEN__g7");
+    assert_eq!((&g7["solved_as"], &g7["state"]), (&Value::from("P1__GEN__g3"), &Value::from("finished")), "{g7}");
+    // A second run solves nothing again.
+    ok(&run(&["study", "run", s], &env));
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), calls);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn variants_that_are_the_same_model_are_solved_once_and_named() {
     let Some(()) = python_or_skip("variants_that_are_the_same_model_are_solved_once_and_named") else { return };
     let dir = scratch("same-models");

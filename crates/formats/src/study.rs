@@ -5,10 +5,12 @@
 //! name = "BCN pilot"                          # optional (default: the file's stem)
 //! participants = ["BCN_CP1.toml"]             # participant TOMLs (personalization contract)
 //! out = "study-out"                           # the result store
-//! guesses = ["quasi-random", "measured", "gen-solution"]
+//! guesses = ["quasi-random", "measured", "gen-solution", "variant-solutions"]
 //!                                             # ≥ 2 of quasi-random | measured | FILE.mot, and
 //!                                             # gen-solution: the other models also continue from
-//!                                             # GEN's best converged solution
+//!                                             # GEN's best converged solution;
+//!                                             # variant-solutions: GEN also continues from each
+//!                                             # other model's best converged solution
 //! mesh = 100                                  # mesh intervals
 //! config = "predsim-cp-2d.toml"               # optional SIM.toml for `predgait simulate`
 //! max_iter = 3000                             # optional IPOPT iteration limit
@@ -90,6 +92,11 @@ pub struct Study {
 /// model's best converged solution (all variables and multipliers).
 pub const GEN_SOLUTION: &str = "gen-solution";
 
+/// The guesses that continue a participant's GEN model from each other
+/// model's best converged solution (one solve per model; the study crate
+/// expands it into one guess per model, labelled `<model>-solution`).
+pub const VARIANT_SOLUTIONS: &str = "variant-solutions";
+
 /// The default per-solve wall-clock limit (s): a 3D solve of 100 intervals
 /// takes 3–5 min on 2 cores, a 2D CP solve under 5 min, PredSim's own 3D
 /// run 94 min; an hour stops a hung solve without cutting a slow one.
@@ -148,13 +155,13 @@ impl StudyFile {
         if s.participants.is_empty() {
             return err("participants", "no participants".into());
         }
-        let cold = s.guesses.iter().filter(|g| g.as_str() != GEN_SOLUTION).count();
+        let cold = s.guesses.iter().filter(|g| ![GEN_SOLUTION, VARIANT_SOLUTIONS].contains(&g.as_str())).count();
         if cold < 2 {
             return err(
                 "guesses",
                 format!(
                     "the seed solves every model from at least 2 initial guesses, found {cold}{}",
-                    if cold < s.guesses.len() { " (besides gen-solution)" } else { "" }
+                    if cold < s.guesses.len() { " (besides gen-solution and variant-solutions)" } else { "" }
                 ),
             );
         }
@@ -253,6 +260,11 @@ mod tests {
             (BASE.replace("out = \"out\"\n", ""), "study.out", "missing (required)"),
             (BASE.replace("[\"quasi-random\", \"measured\"]", "[\"quasi-random\"]"), "study.guesses", "at least 2 initial guesses"),
             (BASE.replace("\"measured\"]", "\"quasi-random\"]"), "study.guesses", "'quasi-random' appears twice"),
+            (
+                BASE.replace("\"measured\"]", "\"variant-solutions\", \"gen-solution\"]"),
+                "study.guesses",
+                "found 1 (besides gen-solution and",
+            ),
             (BASE.replace("[\"P1.toml\"]", "[]"), "study.participants", "no participants"),
             (format!("{BASE}models = [\"W\", \"X\"]\n"), "study.models", "unknown model 'X'"),
             (format!("{BASE}models = [\"W\"]\n"), "study.models", "GEN is required"),

@@ -130,12 +130,15 @@ pub struct StudyAnalysis {
 }
 
 fn pick_best(study: &Study, store: &Store, variants: &Variants, participant: &str, model: &str) -> Result<ModelResult, String> {
-    // An alias's solves are its representative's.
-    let specs: Vec<_> = plan(study)
-        .into_iter()
-        .filter(|s| s.participant == participant && s.model == model)
-        .filter_map(|s| variants.solve_for(study, &s))
-        .collect();
+    // An alias's solves are its representative's, each once (GEN's from two aliases' solutions
+    // may be one solve).
+    let representative = variants.representative(model);
+    let mut specs: Vec<_> = Vec::new();
+    for s in plan(study).into_iter().filter(|s| s.participant == participant && s.model == representative) {
+        if let Some(r) = variants.solve_for(study, &s).filter(|r| !specs.contains(r)) {
+            specs.push(r);
+        }
+    }
     let same = variants.alias(model).cloned();
     let mut r =
         ModelResult { model: model.into(), same, finished: 0, converged: 0, planned: specs.len(), best: None, note: None, curves: None };

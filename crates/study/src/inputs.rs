@@ -49,8 +49,8 @@ pub fn solve_inputs(study: &Study, participant_file: &Path, guess: &GuessSpec, m
         GuessSpec::QuasiRandom => {}
         GuessSpec::Measured => add(&mut d, measured)?,
         GuessSpec::File(f) => add(&mut d, f)?,
-        // The GEN solution continued from (the caller adds its solution.bin).
-        GuessSpec::GenSolution => {}
+        // The solution continued from (the caller adds its solution.bin).
+        GuessSpec::GenSolution | GuessSpec::VariantSolution(_) => {}
     }
     Ok(d)
 }

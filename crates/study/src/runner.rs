@@ -5,8 +5,8 @@
 
 use crate::executor::Executor;
 use crate::store::{
-    continues_from_gen, gen_solution, gen_solves, gen_start, plan, simulate_args, FailureNote, RecordedSettings, SolveRecord, SolveSpec,
-    Store, PERSONALIZED_MARK, RECORD,
+    continues_from_gen, continues_from_variant, gen_solution, gen_solves, gen_start, model_solves, plan, simulate_args, variant_solution,
+    FailureNote, RecordedSettings, SolveRecord, SolveSpec, Store, PERSONALIZED_MARK, RECORD,
 };
 use crate::study_config::{GuessSpec, Study};
 use crate::variants::{variants, Alias};
@@ -94,16 +94,13 @@ fn settings(study: &Study, store: &Store, s: &SolveSpec) -> Result<RecordedSetti
     })
 }
 
-/// Wait until every GEN solve of `participant` is finished or failed (a
-/// gen-solution solve continues from the best of them), at most as long as
-/// they may take.
-fn wait_for_gen(study: &Study, store: &Store, participant: &str) -> Result<(), String> {
-    let gen = gen_solves(study, participant);
-    let limit = std::time::Duration::from_secs_f64(study.solve_time_limit * (gen.len() as f64 + 1.0));
+/// Wait until every solve of `specs` is finished or failed (a solve continuing from the best of
+/// them), at most as long as `limit`.
+fn wait_for(store: &Store, specs: &[SolveSpec], limit: std::time::Duration) -> Result<(), String> {
     let t0 = Instant::now();
     loop {
         let mut done = true;
-        for g in &gen {
+        for g in specs {
             done &= store.record(g)?.is_some() || store.failure(g).is_some();
         }
         if done || t0.elapsed() > limit {
@@ -111,6 +108,21 @@ fn wait_for_gen(study: &Study, store: &Store, participant: &str) -> Result<(), S
         }
         std::thread::sleep(std::time::Duration::from_millis(500));
     }
+}
+
+/// Wait for `participant`'s GEN solves (a gen-solution solve continues from the best of them), at
+/// most as long as they may take.
+fn wait_for_gen(study: &Study, store: &Store, participant: &str) -> Result<(), String> {
+    let gen = gen_solves(study, participant);
+    wait_for(store, &gen, std::time::Duration::from_secs_f64(study.solve_time_limit * (gen.len() as f64 + 1.0)))
+}
+
+/// Wait for the solves of `participant`'s model `model` (GEN continues from the best of them),
+/// at most as long as they and the GEN solves they may start from may take.
+fn wait_for_model(study: &Study, store: &Store, participant: &str, model: &str) -> Result<(), String> {
+    let specs = model_solves(study, participant, model);
+    let n = specs.len() + gen_solves(study, participant).len();
+    wait_for(store, &specs, std::time::Duration::from_secs_f64(study.solve_time_limit * (n as f64 + 1.0)))
 }
 
 /// The message refusing a result whose inputs or settings changed.
@@ -213,7 +225,14 @@ pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpe
         }
     }
     let same = match variants(study, store, &s.participant) {
-        Ok(v) => v.alias(&s.model).map(|a| (a.same_as.clone(), v.solve_for(study, s).map(|r| r.id()))),
+        Ok(v) => match v.solve_for(study, s) {
+            Some(r) if r == *s => None,
+            r => {
+                // GEN from an alias's solution stands for GEN from its representative's.
+                let model = continues_from_variant(&study.guesses, s).unwrap_or(&s.model);
+                Some((v.representative(model).to_string(), r.map(|r| r.id())))
+            }
+        },
         Err(e) => return fail(e),
     };
     if let Some((same_as, solve)) = same {
@@ -225,6 +244,12 @@ pub fn run_solve(study: &Study, store: &Store, exec: &dyn Executor, s: &SolveSpe
             if let Err(e) = gen_solution(study, store, &s.participant) {
                 return fail(e);
             }
+        }
+    }
+    if let Some(m) = continues_from_variant(&study.guesses, s).filter(|_| finished.is_none()) {
+        wait_for_model(study, store, &s.participant, m)?;
+        if let Err(e) = variant_solution(study, store, &s.participant, m) {
+            return fail(e);
         }
     }
     let want = settings(study, store, s)?;
@@ -276,10 +301,10 @@ fn distinct_solves(study: &Study, store: &Store, specs: &[SolveSpec]) -> (Vec<So
     for p in &study.participants {
         let v = variants(study, store, &p.id).unwrap_or_default();
         for s in specs.iter().filter(|s| s.participant == p.id) {
-            if v.alias(&s.model).is_some() {
-                same += 1;
-            } else {
+            if v.solve_for(study, s).as_ref() == Some(s) {
                 keep.push(s.clone());
+            } else {
+                same += 1;
             }
         }
     }
@@ -413,7 +438,8 @@ pub struct SolveStatus {
     pub converged: Option<bool>,
     pub objective: Option<f64>,
     pub note: Option<String>,
-    /// The variant is the same model as another, whose solve `solve` stands for it.
+    /// The variant (for GEN's solve from a variant's solution: that variant) is the same model as
+    /// another, whose solve `solve` stands for it.
     pub same: Option<Alias>,
     pub solve: Option<SolveSpec>,
 }
@@ -426,7 +452,8 @@ pub fn status(study: &Study) -> Result<Vec<SolveStatus>, String> {
     let mut v = Vec::new();
     for s in plan(study) {
         let vars = variants.get(&s.participant).cloned().unwrap_or_default();
-        let same = vars.alias(&s.model).cloned();
+        // GEN's solve from an alias's solution stands as the alias's solves do.
+        let same = vars.alias(&s.model).or_else(|| continues_from_variant(&study.guesses, &s).and_then(|m| vars.alias(m))).cloned();
         let solve = vars.solve_for(study, &s);
         let Some(r) = solve.clone() else {
             let note = same.as_ref().map(|a| format!("{}; GEN's other solves stand for it", a.describe()));

@@ -1,25 +1,30 @@
 //! The order in which a local run starts its solves, and which solve a free worker takes next.
 //!
 //! The rule, deterministic:
-//! 1. the GEN solves of every participant first (the other models' gen-solution guesses continue
-//!    from the best of them, their quasi-random guesses from GEN's half cycle), then the other
-//!    models' independent solves (guesses from motion files), then those that start from GEN's;
+//! 1. the GEN solves of every participant from guesses of their own first (the other models'
+//!    gen-solution guesses continue from the best of them, their quasi-random guesses from GEN's
+//!    half cycle), then the other models' independent solves (guesses from motion files), then
+//!    those that start from GEN's, then GEN's solves continued from the other models' solutions;
 //! 2. within each of these, the longest expected first: quasi-random guesses (which take the most
 //!    iterations), then guesses from motion files (the measured IK, a named file);
 //! 3. otherwise the plan's order (participant, model, guess).
 //!
 //! A free worker takes the first solve in that order that can start: a solve that starts from GEN's
 //! (gen-solution, and another model's quasi-random guess, which starts from GEN's half cycle;
-//! [`crate::store::continues_from_gen`]) can start once none of its participant's GEN solves is
-//! waiting or running in this run, so no worker waits for GEN while an independent solve is left;
-//! it waits only when every remaining solve is one whose GEN is still running.
+//! [`crate::store::continues_from_gen`]) can start once none of its participant's GEN solves from
+//! guesses of their own is waiting or running in this run, so no worker waits for GEN while an
+//! independent solve is left; GEN's solve from a model's solution
+//! ([`crate::store::continues_from_variant`]) once none of that model's solves is. A worker waits
+//! only when every remaining solve is one whose solves to start from are still running.
 
-use crate::store::{continues_from_gen, SolveSpec};
+use crate::store::{continues_from_gen, continues_from_variant, SolveSpec};
 use crate::study_config::GuessSpec;
 
 /// The sort key of a solve under the module's rule (lower starts first).
 fn rank(guesses: &[GuessSpec], s: &SolveSpec) -> (u8, u8) {
-    let tier = if continues_from_gen(guesses, s) {
+    let tier = if continues_from_variant(guesses, s).is_some() {
+        3
+    } else if continues_from_gen(guesses, s) {
         2
     } else if s.model == "GEN" {
         0
@@ -29,7 +34,7 @@ fn rank(guesses: &[GuessSpec], s: &SolveSpec) -> (u8, u8) {
     let length = match &guesses[s.guess] {
         GuessSpec::QuasiRandom => 0,
         GuessSpec::Measured | GuessSpec::File(_) => 1,
-        GuessSpec::GenSolution => 2,
+        GuessSpec::GenSolution | GuessSpec::VariantSolution(_) => 2,
     };
     (tier, length)
 }
@@ -66,17 +71,31 @@ impl Queue {
         Queue { guesses: guesses.to_vec(), waiting: order(guesses, specs), running: Vec::new() }
     }
 
-    /// Whether a GEN solve of `participant` (other than from gen-solution) is waiting or running.
+    /// Whether a GEN solve of `participant` from a guess of its own (which the other models
+    /// continue from) is waiting or running.
     fn gen_pending(&self, participant: &str) -> bool {
         self.waiting
             .iter()
             .chain(&self.running)
-            .any(|s| s.participant == participant && s.model == "GEN" && self.guesses[s.guess] != GuessSpec::GenSolution)
+            .any(|s| s.participant == participant && s.model == "GEN" && !self.guesses[s.guess].continues())
+    }
+
+    /// Whether a solve of `participant`'s model `model` is waiting or running.
+    fn model_pending(&self, participant: &str, model: &str) -> bool {
+        self.waiting.iter().chain(&self.running).any(|s| s.participant == participant && s.model == model)
+    }
+
+    /// Whether every solve `s` starts from is finished (or failed).
+    fn can_start(&self, s: &SolveSpec) -> bool {
+        if let Some(m) = continues_from_variant(&self.guesses, s) {
+            return !self.model_pending(&s.participant, m);
+        }
+        !continues_from_gen(&self.guesses, s) || !self.gen_pending(&s.participant)
     }
 
     /// The next solve to start (it counts as running until [`Queue::finished`]).
     pub fn take_next(&mut self) -> Next {
-        let ready = self.waiting.iter().position(|s| !continues_from_gen(&self.guesses, s) || !self.gen_pending(&s.participant));
+        let ready = self.waiting.iter().position(|s| self.can_start(s));
         match ready {
             Some(i) => {
                 let s = self.waiting.remove(i);
@@ -181,5 +200,43 @@ mod tests {
         assert_eq!(q.take_next(), Next::Wait);
         q.finished(&spec("P1", "GEN", 1));
         assert_eq!(q.take_next(), Next::Start(spec("P1", "W", 2)));
+    }
+
+    #[test]
+    fn gen_from_a_variants_solution_comes_last_and_waits_for_that_variant_only() {
+        // guesses 3 and 4: GEN from W's and from C's best
+        let mut g = guesses();
+        g.extend([GuessSpec::VariantSolution("W".into()), GuessSpec::VariantSolution("C".into())]);
+        let mut specs = plan(&["P1"], &["GEN", "W", "C"]);
+        specs.extend([spec("P1", "GEN", 3), spec("P1", "GEN", 4)]);
+        let ids: Vec<String> = order(&g, specs.clone()).iter().map(SolveSpec::id).collect();
+        assert_eq!(&ids[ids.len() - 2..], ["P1__GEN__g3", "P1__GEN__g4"]);
+        let mut q = Queue::new(&g, specs);
+        let mut started = Vec::new();
+        while let Next::Start(s) = q.take_next() {
+            started.push(s);
+        }
+        // with GEN's own solves running nothing that continues from anything starts
+        assert_eq!(started.iter().map(SolveSpec::id).collect::<Vec<_>>(), ["P1__GEN__g1", "P1__GEN__g0", "P1__W__g0", "P1__C__g0"]);
+        for s in &started {
+            q.finished(s);
+        }
+        // W's and C's solves from GEN's start; GEN from W's waits for every W solve, GEN from C's
+        // for every C solve
+        for id in ["P1__W__g1", "P1__C__g1", "P1__W__g2", "P1__C__g2"] {
+            match q.take_next() {
+                Next::Start(s) => assert_eq!(s.id(), id),
+                other => panic!("expected {id}, got {other:?}"),
+            }
+        }
+        assert_eq!(q.take_next(), Next::Wait);
+        q.finished(&spec("P1", "C", 1));
+        q.finished(&spec("P1", "C", 2));
+        assert_eq!(q.take_next(), Next::Start(spec("P1", "GEN", 4)));
+        q.finished(&spec("P1", "W", 1));
+        assert_eq!(q.take_next(), Next::Wait);
+        q.finished(&spec("P1", "W", 2));
+        assert_eq!(q.take_next(), Next::Start(spec("P1", "GEN", 3)));
+        assert_eq!(q.take_next(), Next::Done);
     }
 }

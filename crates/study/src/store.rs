@@ -31,18 +31,31 @@ impl SolveSpec {
     }
 }
 
-/// Every solve of the study in a fixed order (participant, model, guess); a Slurm array task id is
-/// an index into this list.
+/// Every solve of the study in a fixed order (participant, model, guess), GEN's solves continued
+/// from the other models' solutions last (participant, guess): a Slurm array task id is an index
+/// into this list, and a task waits for the solves it continues from, so those come first.
 pub fn plan(study: &Study) -> Vec<SolveSpec> {
     let mut v = Vec::new();
     for p in &study.participants {
         for m in &study.models {
-            for g in 0..study.guesses.len() {
-                // GEN is the model the others continue from, not one of them.
-                if m == "GEN" && study.guesses[g] == GuessSpec::GenSolution {
-                    continue;
+            for (g, guess) in study.guesses.iter().enumerate() {
+                // GEN is the model the others continue from, not one of them; only GEN continues
+                // from the others' solutions (below).
+                let skip = match guess {
+                    GuessSpec::GenSolution => m == "GEN",
+                    GuessSpec::VariantSolution(_) => true,
+                    _ => false,
+                };
+                if !skip {
+                    v.push(SolveSpec { participant: p.id.clone(), model: m.clone(), guess: g });
                 }
-                v.push(SolveSpec { participant: p.id.clone(), model: m.clone(), guess: g });
+            }
+        }
+    }
+    for p in &study.participants {
+        for (g, guess) in study.guesses.iter().enumerate() {
+            if matches!(guess, GuessSpec::VariantSolution(_)) {
+                v.push(SolveSpec { participant: p.id.clone(), model: "GEN".into(), guess: g });
             }
         }
     }
@@ -147,8 +160,8 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         (Some(dir), _) => dir.display().to_string(),
         (None, GuessSpec::Measured) => crate::study_config::absolute(p.measured_guess()).display().to_string(),
         (None, GuessSpec::File(f)) => f.display().to_string(),
-        // (gen-solution always has GEN's folder, or gen_start failed.)
-        (None, GuessSpec::QuasiRandom | GuessSpec::GenSolution) => "quasi-random".to_string(),
+        // (gen-solution and a variant's solution always have a folder, or gen_start failed.)
+        (None, GuessSpec::QuasiRandom | GuessSpec::GenSolution | GuessSpec::VariantSolution(_)) => "quasi-random".to_string(),
     };
     let mut a = vec!["simulate".to_string(), "--model".into(), model.display().to_string()];
     if let Some(c) = &study.config {
@@ -169,13 +182,15 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
     Ok(a)
 }
 
-/// The folder of the participant's GEN solve (or its stage) that a solve starts from: GEN's best
-/// for the gen-solution guess ([`gen_solution`]), GEN's half cycle for another model's
-/// quasi-random guess ([`gen_half_cycle`]); None for a guess of its own.
+/// The folder of the participant's solve (or its stage) that a solve starts from: GEN's best for
+/// the gen-solution guess ([`gen_solution`]), GEN's half cycle for another model's quasi-random
+/// guess ([`gen_half_cycle`]), the named model's best for GEN's guess from a variant's solution
+/// ([`variant_solution`]); None for a guess of its own.
 pub fn gen_start(study: &Study, store: &Store, s: &SolveSpec) -> Result<Option<PathBuf>, String> {
-    match study.guesses[s.guess] {
+    match &study.guesses[s.guess] {
         GuessSpec::GenSolution => gen_solution(study, store, &s.participant).map(Some),
         GuessSpec::QuasiRandom => gen_half_cycle(store, s),
+        GuessSpec::VariantSolution(m) => variant_solution(study, store, &s.participant, m).map(Some),
         GuessSpec::Measured | GuessSpec::File(_) => Ok(None),
     }
 }
@@ -186,7 +201,16 @@ pub fn continues_from_gen(guesses: &[GuessSpec], s: &SolveSpec) -> bool {
     match guesses[s.guess] {
         GuessSpec::GenSolution => true,
         GuessSpec::QuasiRandom => s.model != "GEN",
-        GuessSpec::Measured | GuessSpec::File(_) => false,
+        GuessSpec::Measured | GuessSpec::File(_) | GuessSpec::VariantSolution(_) => false,
+    }
+}
+
+/// The model whose solves a solve starts from and so waits for, other than GEN: GEN's guess from
+/// a variant's solution ([`variant_solution`]).
+pub fn continues_from_variant<'a>(guesses: &'a [GuessSpec], s: &SolveSpec) -> Option<&'a str> {
+    match &guesses[s.guess] {
+        GuessSpec::VariantSolution(m) => Some(m),
+        _ => None,
     }
 }
 
@@ -215,29 +239,49 @@ pub fn gen_half_cycle(store: &Store, s: &SolveSpec) -> Result<Option<PathBuf>, S
         .filter(|stage| stage.join("solution.bin").is_file()))
 }
 
-/// The participant's GEN solves (every guess but gen-solution).
+/// The participant's GEN solves the other models continue from: those from guesses of its own
+/// (not those continued from the other models' solutions, which come after them).
 pub fn gen_solves(study: &Study, participant: &str) -> Vec<SolveSpec> {
     (0..study.guesses.len())
-        .filter(|&g| study.guesses[g] != GuessSpec::GenSolution)
+        .filter(|&g| !study.guesses[g].continues())
         .map(|g| SolveSpec { participant: participant.to_string(), model: "GEN".into(), guess: g })
         .collect()
 }
 
-/// The folder of the participant's lowest-cost converged GEN solve (its
-/// solution.bin continued with `simulate --guess DIR`), or why there is none.
-pub fn gen_solution(study: &Study, store: &Store, participant: &str) -> Result<PathBuf, String> {
+/// Every planned solve of the participant's model `model` (GEN continues from them all).
+pub fn model_solves(study: &Study, participant: &str, model: &str) -> Vec<SolveSpec> {
+    plan(study).into_iter().filter(|s| s.participant == participant && s.model == model).collect()
+}
+
+/// The folder of the lowest-cost converged solve of `specs` that has a solution.bin, if any.
+fn best_solve(store: &Store, specs: &[SolveSpec]) -> Result<Option<PathBuf>, String> {
     let mut best: Option<(f64, PathBuf)> = None;
-    for s in gen_solves(study, participant) {
-        if let Some(r) = store.record(&s)? {
+    for s in specs {
+        if let Some(r) = store.record(s)? {
             if let Some(obj) = r.objective.filter(|_| r.converged) {
-                let dir = store.solve_dir(&s);
+                let dir = store.solve_dir(s);
                 if dir.join("solution.bin").is_file() && best.as_ref().is_none_or(|(b, _)| obj < *b) {
                     best = Some((obj, dir));
                 }
             }
         }
     }
-    best.map(|(_, d)| d).ok_or_else(|| format!("{participant}: no converged GEN solve (with solution.bin) to continue from"))
+    Ok(best.map(|(_, d)| d))
+}
+
+/// The folder of the participant's lowest-cost converged GEN solve (its
+/// solution.bin continued with `simulate --guess DIR`), or why there is none.
+pub fn gen_solution(study: &Study, store: &Store, participant: &str) -> Result<PathBuf, String> {
+    best_solve(store, &gen_solves(study, participant))?
+        .ok_or_else(|| format!("{participant}: no converged GEN solve (with solution.bin) to continue from"))
+}
+
+/// The folder of the lowest-cost converged solve of the participant's model `model` (every guess,
+/// gen-solution's too), which GEN continues from, or why there is none. `model` is a
+/// representative (a distinct model, [`crate::variants`]).
+pub fn variant_solution(study: &Study, store: &Store, participant: &str, model: &str) -> Result<PathBuf, String> {
+    best_solve(store, &model_solves(study, participant, model))?
+        .ok_or_else(|| format!("{participant}: no converged {model} solve (with solution.bin) to continue GEN from"))
 }
 
 /// `solve.json`, the record of a finished solve: what was run, with which settings and inputs, and

@@ -24,6 +24,10 @@ pub enum GuessSpec {
     /// The participant's GEN model's lowest-cost converged solution (for the
     /// other models; GEN itself is not solved from it).
     GenSolution,
+    /// The lowest-cost converged solution of the participant's model named here
+    /// (for GEN only): GEN continued from a neighbouring variant's basin. The
+    /// study file's `variant-solutions` is one of these per model but GEN.
+    VariantSolution(String),
 }
 
 impl GuessSpec {
@@ -33,7 +37,14 @@ impl GuessSpec {
             GuessSpec::Measured => "measured".into(),
             GuessSpec::File(p) => p.display().to_string(),
             GuessSpec::GenSolution => predgait_formats::study::GEN_SOLUTION.into(),
+            GuessSpec::VariantSolution(m) => format!("{m}-solution"),
         }
+    }
+
+    /// Whether the guess continues from another solve of the study (gen-solution, a variant's
+    /// solution), not a guess of its own.
+    pub fn continues(&self) -> bool {
+        matches!(self, GuessSpec::GenSolution | GuessSpec::VariantSolution(_))
     }
 }
 
@@ -90,11 +101,14 @@ pub fn read_study(path: &Path) -> Result<Study, FormatError> {
     let guesses: Vec<GuessSpec> = s
         .guesses
         .iter()
-        .map(|g| match g.as_str() {
-            "quasi-random" => GuessSpec::QuasiRandom,
-            "measured" => GuessSpec::Measured,
-            predgait_formats::study::GEN_SOLUTION => GuessSpec::GenSolution,
-            f => GuessSpec::File(at(f)),
+        .flat_map(|g| match g.as_str() {
+            "quasi-random" => vec![GuessSpec::QuasiRandom],
+            "measured" => vec![GuessSpec::Measured],
+            predgait_formats::study::GEN_SOLUTION => vec![GuessSpec::GenSolution],
+            predgait_formats::study::VARIANT_SOLUTIONS => {
+                models.iter().filter(|m| *m != "GEN").map(|m| GuessSpec::VariantSolution(m.clone())).collect()
+            }
+            f => vec![GuessSpec::File(at(f))],
         })
         .collect();
     for g in &guesses {

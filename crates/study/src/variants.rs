@@ -48,10 +48,21 @@ impl Variants {
         self.aliases.get(model)
     }
 
+    /// The model whose solves stand for `model`'s: its representative, or itself.
+    pub fn representative<'a>(&'a self, model: &'a str) -> &'a str {
+        self.alias(model).map_or(model, |a| a.same_as.as_str())
+    }
+
     /// The solve whose result stands for `s`: `s` itself, or its representative's solve from the
     /// same guess; `None` for an alias of GEN from the gen-solution guess (GEN is not continued
-    /// from its own solution, so its other solves stand for the alias).
+    /// from its own solution, so its other solves stand for the alias). GEN's solve from a
+    /// model's solution is GEN's solve from its representative's, `None` where that is GEN.
     pub fn solve_for(&self, study: &Study, s: &SolveSpec) -> Option<SolveSpec> {
+        if let GuessSpec::VariantSolution(m) = &study.guesses[s.guess] {
+            let from = GuessSpec::VariantSolution(self.representative(m).to_string());
+            let guess = study.guesses.iter().position(|g| *g == from).filter(|_| self.representative(m) != "GEN")?;
+            return Some(SolveSpec { guess, ..s.clone() });
+        }
         match self.alias(&s.model) {
             None => Some(s.clone()),
             Some(a) if a.same_as == "GEN" && study.guesses[s.guess] == GuessSpec::GenSolution => None,

@@ -93,6 +93,11 @@ def simulate(argv):
     converged = not listed("STAND_IN_NOT_CONVERGED")
     # the data-informed guess reaches the lower cost, except for odd models
     objective = 1.0 + 0.1 * k + (0.05 if quasi != (k % 2 == 1) else 0.0)
+    # GEN continued from another model's solve (solves/<participant>__<M>__g<i>) lands in a
+    # neighbouring basin 0.02 lower.
+    parts = os.path.basename(o["guess"].rstrip("/")).split("__")
+    if model == "GEN" and len(parts) == 3 and parts[1] in MODELS and parts[1] != "GEN":
+        objective -= 0.02
     n = int(o["mesh"])
     speed = float(o["speed"])
     period = 1.1

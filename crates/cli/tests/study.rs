@@ -226,6 +226,17 @@ fn variant_solutions_continue_gen_from_each_distinct_models_best() {
     let gen = a["participants"][0]["models"].as_array().unwrap().iter().find(|r| r["model"] == "GEN").unwrap().clone();
     assert_eq!((&gen["best"]["solve"], &gen["best"]["guess_label"]), (&Value::from("P1__GEN__g3"), &Value::from("W-solution")), "{gen}");
     assert_eq!(gen["planned"], 5, "{gen}");
+    // Its alternative: GEN from C's, of the same cost, hip 1° further (the stand-in): the mean
+    // over hip, knee and ankle on both sides of the sagittal RMSD to the kept gait is 1/3°.
+    assert_eq!(gen["within_1_percent"], 3, "{gen}");
+    let next = &gen["runner_up"];
+    assert_eq!((&next["solve"], &next["guess_label"]), (&Value::from("P1__GEN__g4"), &Value::from("C-solution")), "{next}");
+    assert!(next["excess_percent"].as_f64().unwrap().abs() < 1e-9, "{next}");
+    assert!((next["rmsd_sagittal_to_kept_deg"].as_f64().unwrap() - 1.0 / 3.0).abs() < 1e-9, "{next}");
+    let sel = std::fs::read_to_string(dir.join("out/analysis/selection.csv")).unwrap();
+    let row = sel.lines().find(|l| l.starts_with("P1,GEN,")).unwrap();
+    let tail: Vec<f64> = row.rsplit(',').take(2).map(|x| x.parse().unwrap()).collect();
+    assert!(row.contains(",3,P1__GEN__g4,") && tail[1].abs() < 1e-9 && (tail[0] - 1.0 / 3.0).abs() < 1e-9, "{row}");
     // Status: GEN from G's is none (G is GEN's model), GEN from WG's is GEN from W's.
     let json: Value = serde_json::from_str(&ok(&run(&["study", "status", s, "--json"], &[]))).unwrap();
     let find = |id: &str| json.as_array().unwrap().iter().find(|x| x["solve"] == id).unwrap().clone();

@@ -34,6 +34,24 @@ pub struct BestSolve {
     pub objective: f64,
 }
 
+/// The next-lowest converged solve of a model beside the one kept: how far the seed's choice is
+/// from its alternative, in cost and in gait. Two optima of nearly one cost can be two gaits.
+#[derive(Debug, Clone)]
+pub struct RunnerUp {
+    pub solve: String,
+    pub guess_label: String,
+    pub objective: f64,
+    /// 100 (objective / kept objective − 1).
+    pub excess_percent: f64,
+    /// Mean over the sagittal DOFs and both sides of the RMSD (°) between its predicted cycle and
+    /// the kept one's (each cut at its heel strikes); None where its outputs cannot be read.
+    pub rmsd_sagittal_to_kept: Option<f64>,
+}
+
+/// Converged solves within this fraction above the kept one's cost count as its spare (the seed
+/// keeps the lowest of ≥ 2 guesses; a second one nearby says the choice is reproducible).
+pub const SPARE_FRACTION: f64 = 0.01;
+
 /// One model of one participant.
 #[derive(Debug, Clone)]
 pub struct ModelResult {
@@ -45,6 +63,9 @@ pub struct ModelResult {
     pub converged: usize,
     pub planned: usize,
     pub best: Option<BestSolve>,
+    /// Converged solves within [`SPARE_FRACTION`] of the kept one's cost, the kept one included.
+    pub within_spare: usize,
+    pub runner_up: Option<RunnerUp>,
     /// Why there is no curve (none converged, solves missing, unreadable outputs).
     pub note: Option<String>,
     pub curves: Option<Curves>,
@@ -140,26 +161,56 @@ fn pick_best(study: &Study, store: &Store, variants: &Variants, participant: &st
         }
     }
     let same = variants.alias(model).cloned();
-    let mut r =
-        ModelResult { model: model.into(), same, finished: 0, converged: 0, planned: specs.len(), best: None, note: None, curves: None };
+    let mut r = ModelResult {
+        model: model.into(),
+        same,
+        finished: 0,
+        converged: 0,
+        planned: specs.len(),
+        best: None,
+        within_spare: 0,
+        runner_up: None,
+        note: None,
+        curves: None,
+    };
+    // The converged solves by cost; the first of equal costs in the plan's order stays first.
+    let mut converged: Vec<BestSolve> = Vec::new();
     for s in &specs {
         let Some(rec) = store.record(s)? else { continue };
         r.finished += 1;
         if rec.converged {
             r.converged += 1;
             let obj = rec.objective.unwrap_or(f64::INFINITY);
-            if r.best.as_ref().is_none_or(|b| obj < b.objective) {
-                r.best = Some(BestSolve { solve: s.id(), guess: s.guess, guess_label: study.guesses[s.guess].label(), objective: obj });
-            }
+            converged.push(BestSolve { solve: s.id(), guess: s.guess, guess_label: study.guesses[s.guess].label(), objective: obj });
         }
     }
+    converged.sort_by(|a, b| a.objective.total_cmp(&b.objective));
+    r.best = converged.first().cloned();
+    let solve_dir = |id: &str| store.root.join("solves").join(id);
     match &r.best {
         None if r.finished == 0 => r.note = Some(format!("no finished solve (0 of {})", r.planned)),
         None => r.note = Some(format!("none of the {} finished solves converged", r.finished)),
-        Some(b) => match predicted_curves(&store.root.join("solves").join(&b.solve)) {
+        Some(b) => match predicted_curves(&solve_dir(&b.solve)) {
             Ok(c) => r.curves = Some(c),
             Err(e) => r.note = Some(e),
         },
+    }
+    if let Some(b) = &r.best {
+        r.within_spare = converged.iter().filter(|c| c.objective <= b.objective + SPARE_FRACTION * b.objective.abs()).count();
+        r.runner_up = converged.get(1).map(|c| RunnerUp {
+            solve: c.solve.clone(),
+            guess_label: c.guess_label.clone(),
+            objective: c.objective,
+            excess_percent: 100.0 * (c.objective / b.objective - 1.0),
+            rmsd_sagittal_to_kept: r.curves.as_ref().zip(predicted_curves(&solve_dir(&c.solve)).ok()).and_then(|(kept, other)| {
+                let v: Vec<f64> = kept
+                    .iter()
+                    .filter(|((d, _), _)| crate::dofs::dof(d).is_some_and(|d| d.plane == Plane::Sagittal))
+                    .filter_map(|(k, a)| other.get(k).map(|o| rmsd(a, o)))
+                    .collect();
+                mean(&v)
+            }),
+        });
     }
     if r.best.is_some() && r.finished < r.planned {
         let n = format!("{} of {} solves finished", r.finished, r.planned);
@@ -352,6 +403,9 @@ impl StudyAnalysis {
                             "model": m.model, "planned": m.planned, "finished": m.finished, "converged": m.converged,
                             "same_model_as": m.same.as_ref().map(|a| &a.same_as), "same_model_reason": m.same.as_ref().map(|a| &a.reason),
                             "best": m.best.as_ref().map(|b| json!({"solve": b.solve, "guess": b.guess, "guess_label": b.guess_label, "objective": b.objective})),
+                            "within_1_percent": m.best.as_ref().map(|_| m.within_spare),
+                            "runner_up": m.runner_up.as_ref().map(|u| json!({"solve": u.solve, "guess_label": u.guess_label, "objective": u.objective,
+                                "excess_percent": u.excess_percent, "rmsd_sagittal_to_kept_deg": u.rmsd_sagittal_to_kept})),
                             "note": m.note,
                             "curves": m.curves.as_ref().map(|c| c.iter().map(|((d, s), v)| json!({"dof": d, "side": s.name(), "angles": v})).collect::<Vec<_>>()),
                         })

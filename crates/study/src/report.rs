@@ -66,7 +66,10 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
         let _ = write!(c, ",p{i}");
     }
     c.push('\n');
-    let mut sel = String::from("participant,model,planned,finished,converged,best_solve,best_guess,best_objective,note,same_model_as\n");
+    let mut sel = String::from(
+        "participant,model,planned,finished,converged,best_solve,best_guess,best_objective,note,same_model_as,within_1_percent,\
+         runner_up_solve,runner_up_excess_percent,runner_up_rmsd_sagittal_deg\n",
+    );
     let curve_row = |c: &mut String, p: &str, src: &str, d: &str, s: Side, stat: &str, v: &[f64]| {
         let _ = write!(c, "{p},{src},{d},{},{stat}", s.name());
         for x in v {
@@ -102,9 +105,10 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
                 }
             }
             let b = mr.best.as_ref();
+            let u = mr.runner_up.as_ref();
             let _ = writeln!(
                 sel,
-                "{},{},{},{},{},{},{},{},\"{}\",{}",
+                "{},{},{},{},{},{},{},{},\"{}\",{},{},{},{},{}",
                 p.id,
                 mr.model,
                 mr.planned,
@@ -114,7 +118,11 @@ fn write_csvs(a: &StudyAnalysis, dir: &Path) -> Result<(), String> {
                 b.map(|b| b.guess_label.clone()).unwrap_or_default(),
                 opt(b.map(|b| b.objective)),
                 mr.note.clone().unwrap_or_default().replace('"', "'"),
-                mr.same.as_ref().map(|a| a.same_as.clone()).unwrap_or_default()
+                mr.same.as_ref().map(|a| a.same_as.clone()).unwrap_or_default(),
+                b.map(|_| mr.within_spare.to_string()).unwrap_or_default(),
+                u.map(|u| u.solve.clone()).unwrap_or_default(),
+                opt(u.map(|u| u.excess_percent)),
+                opt(u.and_then(|u| u.rmsd_sagittal_to_kept))
             );
         }
         for (outc, s) in &p.shapley {
@@ -317,17 +325,23 @@ fn metrics_table(a: &StudyAnalysis, p: &ParticipantAnalysis) -> String {
 }
 
 fn selection_table(p: &ParticipantAnalysis) -> String {
-    let mut s = String::from("<table><tr><th class=\"l\">model</th><th>solves finished / planned</th><th>converged</th><th class=\"l\">kept (lowest cost)</th><th>objective</th><th class=\"l\">note</th></tr>");
+    let mut s = String::from("<table><tr><th class=\"l\">model</th><th>solves finished / planned</th><th>converged</th><th class=\"l\">kept (lowest cost)</th><th>objective</th><th>within 1 %</th><th class=\"l\">next lowest: cost above, sagittal RMSD to the kept gait</th><th class=\"l\">note</th></tr>");
     for mr in &p.models {
+        let next = mr.runner_up.as_ref().map(|u| {
+            let gait = u.rmsd_sagittal_to_kept.map_or("gait not read".to_string(), |d| format!("{d:.1}°"));
+            esc(&format!("{} (guess {}): +{:.2} %, {gait}", u.solve, u.guess_label, u.excess_percent))
+        });
         let _ = write!(
             s,
-            "<tr><td class=\"l\">{}</td><td>{} / {}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td class=\"l note\">{}</td></tr>",
+            "<tr><td class=\"l\">{}</td><td>{} / {}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l note\">{}</td></tr>",
             esc(&model_label(mr)),
             mr.finished,
             mr.planned,
             mr.converged,
             mr.best.as_ref().map(|b| esc(&format!("{} (guess {})", b.solve, b.guess_label))).unwrap_or_else(|| "–".into()),
             fmt(mr.best.as_ref().map(|b| b.objective), 5),
+            mr.best.as_ref().map_or("–".into(), |_| mr.within_spare.to_string()),
+            next.unwrap_or_else(|| "–".into()),
             esc(mr.note.as_deref().unwrap_or(""))
         );
     }

@@ -94,10 +94,12 @@ def simulate(argv):
     # the data-informed guess reaches the lower cost, except for odd models
     objective = 1.0 + 0.1 * k + (0.05 if quasi != (k % 2 == 1) else 0.0)
     # GEN continued from another model's solve (solves/<participant>__<M>__g<i>) lands in a
-    # neighbouring basin 0.02 lower.
+    # neighbouring basin 0.02 lower, its hip flexed by M's index in degrees more.
     parts = os.path.basename(o["guess"].rstrip("/")).split("__")
+    hip_shift = 0.0
     if model == "GEN" and len(parts) == 3 and parts[1] in MODELS and parts[1] != "GEN":
         objective -= 0.02
+        hip_shift = float(MODELS.index(parts[1]))
     n = int(o["mesh"])
     speed = float(o["speed"])
     period = 1.1
@@ -109,7 +111,7 @@ def simulate(argv):
         ph = i / n
         hr, kr, ar = angles((ph - 0.02) % 1.0, k, 0.0)
         hl, kl, al = angles((ph - 0.52) % 1.0, k, 1.5 + 0.2 * k)
-        kin.append([t, -5.0, speed * t, 0.9, hl, hr, kl, kr, al, ar, 2.0])
+        kin.append([t, -5.0, speed * t, 0.9, hl + hip_shift, hr + hip_shift, kl, kr, al, ar, 2.0])
         fr = 400.0 if 0.02 <= ph < 0.62 else 0.0
         fl = 400.0 if (ph >= 0.52 or ph < 0.12) else 0.0
         grf.append([t, 0.0, fr, 0.0, 0.0, fl, 0.0])

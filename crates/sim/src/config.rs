@@ -834,24 +834,13 @@ mod tests {
         // The fine stage: IPOPT's own globalization and regularization; the
         // coarse stages are the 3D strategy's (they set every fine option
         // but MUMPS's scaling themselves).
-        // Its bound multipliers start at least 3e-2 from zero.
         assert_eq!(
             two.options,
-            vec![
-                ("mumps_pivot_order".to_string(), OptionValue::Int(3)),
-                ("mumps_scaling".to_string(), OptionValue::Int(0)),
-                ("warm_start_mult_bound_push".to_string(), OptionValue::Num(3e-2))
-            ]
+            vec![("mumps_pivot_order".to_string(), OptionValue::Int(3)), ("mumps_scaling".to_string(), OptionValue::Int(0))]
         );
-        // The 25-interval stage is the 3D coarse stage with the warm start's
-        // push of before (the 3D strategy leaves it to
-        // predgait_ocp::solve::warm_start_options); the 10-interval one
+        // The 25-interval stage is the 3D coarse stage; the 10-interval one
         // takes IPOPT's own mu oracle, history and acceptable level.
-        let push = ("warm_start_mult_bound_push".to_string(), OptionValue::Num(1e-3));
-        let mut coarse = two.coarse_stage(1).options;
-        assert!(coarse.contains(&push));
-        coarse.retain(|o| *o != push);
-        assert_eq!(coarse, three.coarse_stage(0).options);
+        assert_eq!(two.coarse_stage(1).options, three.coarse_stage(0).options);
         let first = two.coarse_stage(0).options;
         let get = |k: &str| first.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
         assert_eq!(get("mu_oracle"), Some(OptionValue::Str("quality-function".into())));

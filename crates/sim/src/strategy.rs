@@ -140,14 +140,6 @@ impl Strategy {
     /// iterations), and the 50 half-cycle intervals of Moco's 2D model ran
     /// 723 iterations unconverged where IPOPT's own settings converge in 72.
     ///
-    /// The fine stage starts from the 25-interval solution with its bound multipliers pushed
-    /// to at least 3e-2 (IPOPT's `warm_start_mult_bound_push`; 1e-3 before, as the coarse
-    /// stages keep): from the same 25-interval solutions of BCN_CP1 (IK, quasi-random; W and C
-    /// of its study) and gait1018 the 100 intervals took 131 iterations in all with 1e-3, 118
-    /// with 1e-2 and 113 with 3e-2, to the same optima. Pushing the variables' bounds too
-    /// (`warm_start_bound_push` 3e-2) led BCN_CP1's quasi-random solve to another optimum,
-    /// and pushing in the 25-interval stage led its IK solve to another (docs/benchmarks.md).
-    ///
     /// The 10-interval stage from a guess from data or a solution takes
     /// IPOPT's own mu oracle, limited-memory history and acceptable level
     /// (the 25-interval stage keeps the 3D coarse stage's): BCN_CP1 from its
@@ -169,19 +161,12 @@ impl Strategy {
                 values.insert(0, first.clone());
             }
         }
-        // The fine stage's bound multipliers start at least 3e-2 from zero, the coarse stages'
-        // as before (predgait_ocp::solve::warm_start_options).
-        three_d.coarse_options.push(("warm_start_mult_bound_push".into(), vec![OptionValue::Num(1e-3)]));
         Strategy {
             name: StrategyName::TwoD,
             mesh_continuation: vec![10, 25],
             quasi_random_half_cycle: true,
             coarse_exact_hessian: vec![false, true],
-            options: vec![
-                ordering(),
-                ("mumps_scaling".into(), OptionValue::Int(0)),
-                ("warm_start_mult_bound_push".into(), OptionValue::Num(3e-2)),
-            ],
+            options: vec![ordering(), ("mumps_scaling".into(), OptionValue::Int(0))],
             ..three_d
         }
     }

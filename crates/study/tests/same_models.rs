@@ -283,7 +283,9 @@ fn without_a_geometry_model_each_distinct_model_is_solved_once() {
     let index = std::fs::read_to_string(s.out.join("report/index.html")).unwrap();
     assert!(index.contains("same models, solved once: G = GEN, WG = W, CG = C, WCG = WC"), "{index}");
     let sel = std::fs::read_to_string(s.out.join("analysis/selection.csv")).unwrap();
-    assert!(sel.lines().any(|l| l.starts_with("P1,CG,") && l.ends_with(",C")), "{sel}");
+    let col = sel.lines().next().unwrap().split(',').position(|c| c == "same_model_as").unwrap();
+    // (the note before it is quoted and has no comma here)
+    assert!(sel.lines().any(|l| l.starts_with("P1,CG,") && l.split(',').nth(col) == Some("C")), "{sel}");
 
     // status: all sixteen planned solves, the aliases with the solve standing for them
     let st = status(&s).unwrap();

@@ -59,8 +59,11 @@ impl Variants {
     /// model's solution is GEN's solve from its representative's, `None` where that is GEN.
     pub fn solve_for(&self, study: &Study, s: &SolveSpec) -> Option<SolveSpec> {
         if let GuessSpec::VariantSolution(m) = &study.guesses[s.guess] {
-            let from = GuessSpec::VariantSolution(self.representative(m).to_string());
-            let guess = study.guesses.iter().position(|g| *g == from).filter(|_| self.representative(m) != "GEN")?;
+            let from = self.representative(m);
+            if from == "GEN" {
+                return None;
+            }
+            let guess = study.guesses.iter().position(|g| matches!(g, GuessSpec::VariantSolution(x) if x == from))?;
             return Some(SolveSpec { guess, ..s.clone() });
         }
         match self.alias(&s.model) {

@@ -16,9 +16,30 @@ import json
 import os
 import tempfile
 
-import numpy as np
 
-from . import _native, stats
+def _pin_blas_kernels():
+    """OpenBLAS's AVX2 kernels ("Haswell") on every machine that has AVX2
+    and FMA, as the predgait CLI runs them: a solve's IPOPT path from a
+    quasi-random guess depends on the kernels' rounding. OpenBLAS reads
+    OPENBLAS_CORETYPE when the extension module loads it, so this runs before
+    the imports (numpy's too, should it share the system's OpenBLAS); a
+    value already set is kept."""
+    if "OPENBLAS_CORETYPE" in os.environ:
+        return
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((line.split(":", 1)[1].split() for line in f if line.startswith("flags")), [])
+    except OSError:
+        return
+    if "avx2" in flags and "fma" in flags:
+        os.environ["OPENBLAS_CORETYPE"] = "Haswell"
+
+
+_pin_blas_kernels()
+
+import numpy as np  # noqa: E402
+
+from . import _native, stats  # noqa: E402
 from ._native import PredgaitError
 
 __all__ = ["Model", "simulate", "personalize", "Result", "Table", "PredgaitError", "stats"]

@@ -65,6 +65,11 @@ def test_simulate_returns_the_summary_and_trajectories(tmp_path):
     g = r.trajectories["grf"]
     assert g["ground_force_r_vy"].shape == (5,)
     assert (out / "summary.json").is_file() and (out / "external_loads.xml").is_file()
+    # OpenBLAS's kernels as the CLI pins them (predgait's import set
+    # OPENBLAS_CORETYPE, or it was set before), named in the summary.
+    core = os.environ.get("OPENBLAS_CORETYPE")
+    if core is not None:
+        assert r.summary["blas_kernels"].lower() == core.lower()
     # The files agree with what was returned.
     assert json.load(open(out / "summary.json"))["objective"] == pytest.approx(r.summary["objective"], rel=1e-15)
     # A non-empty folder is refused, as by the CLI.

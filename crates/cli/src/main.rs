@@ -13,6 +13,15 @@ use clap::{CommandFactory, Parser};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    // The same OpenBLAS kernels on every machine, so that a solve takes the
+    // same IPOPT path everywhere (predgait_ipopt::reproducible).
+    #[cfg(unix)]
+    if let Some(e) = predgait_ipopt::reproducible::restart_with_pinned_blas() {
+        eprintln!(
+            "predgait: note: could not restart with OpenBLAS's {} kernels ({e}); solves run on the kernels it picked",
+            predgait_ipopt::reproducible::BLAS_CORE_TYPE
+        );
+    }
     // Without arguments: the overview, as `--help` (exit 0).
     if std::env::args_os().len() <= 1 {
         let _ = cli::Cli::command().print_help();

@@ -576,3 +576,45 @@ fn a_stalled_solve_is_killed_and_reported_not_converged() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The CPU's flags line of /proc/cpuinfo has AVX2 and FMA (None: unreadable).
+fn cpu_has_avx2_fma() -> Option<bool> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    let flags: Vec<&str> = info.lines().find(|l| l.starts_with("flags"))?.split_whitespace().collect();
+    Some(flags.contains(&"avx2") && flags.contains(&"fma"))
+}
+
+/// The solve's OpenBLAS kernels, as summary.json names them, after one
+/// iteration on 4 intervals with OPENBLAS_CORETYPE `core` (None: unset).
+fn blas_kernels_with(core: Option<&str>, out: &std::path::Path) -> Option<String> {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_predgait"));
+    cmd.args(["simulate", "--mesh", "4", "--speed", "1.2", "--max-iter", "1", "--quiet", "--out", out.to_str().unwrap()]);
+    match core {
+        Some(c) => cmd.env("OPENBLAS_CORETYPE", c),
+        None => cmd.env_remove("OPENBLAS_CORETYPE"),
+    };
+    let run = cmd.output().unwrap();
+    assert_eq!(run.status.code(), Some(NOT_CONVERGED), "{}", String::from_utf8_lossy(&run.stderr));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    s.get("blas_kernels").and_then(|v| v.as_str()).map(str::to_owned)
+}
+
+/// The CLI pins OpenBLAS to its AVX2 kernels where the CPU runs them (the
+/// quasi-random guess's path depends on the kernels' rounding), keeps a
+/// kernel the user chose, and summary.json says which ran.
+#[test]
+fn solves_run_on_the_pinned_blas_kernels_or_the_users() {
+    let dir = std::env::temp_dir().join(format!("predgait-blas-{}", std::process::id()));
+    let Some(chosen) = blas_kernels_with(Some("Sandybridge"), &dir.join("chosen")) else {
+        println!("SKIP: the linked BLAS is not OpenBLAS (summary.json names no kernels)");
+        return;
+    };
+    assert_eq!(chosen, "Sandybridge");
+    let pinned = blas_kernels_with(None, &dir.join("pinned")).unwrap();
+    match cpu_has_avx2_fma() {
+        Some(true) => assert_eq!(pinned, "Haswell"),
+        Some(false) => assert_ne!(pinned, "Haswell", "AVX2 kernels pinned on a CPU without AVX2 and FMA"),
+        None => println!("SKIP: /proc/cpuinfo unreadable; kernels {pinned}"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

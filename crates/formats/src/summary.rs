@@ -77,6 +77,11 @@ pub struct Summary {
     /// Several guesses: each one's outcome.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub guesses: Vec<GuessOutcome>,
+    /// The OpenBLAS kernels the solve's linear algebra ran on (e.g.
+    /// "Haswell"); the path from a quasi-random guess may differ between
+    /// kernels (predgait_ipopt::reproducible).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blas_kernels: Option<String>,
 }
 
 /// Right and left (NaN, written as `null`, for a solve with no solution).
@@ -165,6 +170,7 @@ impl Summary {
             total_solve_seconds: None,
             selected_guess: None,
             guesses: Vec::new(),
+            blas_kernels: None,
         }
     }
 
@@ -234,6 +240,7 @@ mod tests {
             total_solve_seconds: None,
             selected_guess: None,
             guesses: Vec::new(),
+            blas_kernels: None,
         }
     }
 

@@ -60,7 +60,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
-mod reproducible;
+pub mod reproducible;
 use ffi::{Bool, Index, Number, FALSE, TRUE};
 pub use reproducible::single_threaded_blas;
 // The IPOPT 3.14 static library compiled by ipopt-src.

@@ -8,6 +8,16 @@
 //! the same problem): 204–247 iterations from run to run with threaded
 //! SCOTCH, 224 in every run with one SCOTCH thread, at the same speed. The
 //! libraries are reached at run time; one that is not loaded is left alone.
+//!
+//! Machine-to-machine variation: OpenBLAS picks its kernels by CPU at load
+//! time, and its AVX-512 kernels (`Cooperlake`, on an AMD EPYC with AVX-512)
+//! round MUMPS's dense updates differently from its AVX2 ones (`Haswell`,
+//! also what it runs on AVX2-only AMD EPYCs). The IPOPT path from a
+//! quasi-random guess is sensitive to that rounding: gait1018 at 1.2 m/s
+//! reached 2273.853 with the AVX-512 kernels and 1662.193 with the AVX2
+//! ones (docs/benchmarks.md). [`pinned_blas_kernels`] names the
+//! environment that makes OpenBLAS load its AVX2 kernels on every machine
+//! that has AVX2 and FMA.
 
 use std::os::raw::{c_char, c_int, c_void};
 use std::sync::OnceLock;
@@ -54,6 +64,67 @@ pub fn single_threaded_ordering() {
     if std::env::var_os("SCOTCH_PTHREAD_NUMBER").is_none() {
         std::env::set_var("SCOTCH_PTHREAD_NUMBER", "1");
     }
+}
+
+/// The environment variable OpenBLAS reads at load time for its kernels.
+pub const BLAS_CORE_TYPE_VARIABLE: &str = "OPENBLAS_CORETYPE";
+
+/// The kernels predgait pins OpenBLAS to: its AVX2 and FMA ones.
+pub const BLAS_CORE_TYPE: &str = "Haswell";
+
+/// The variable and value a process must start with for OpenBLAS to load
+/// [`BLAS_CORE_TYPE`]'s kernels: None when the variable is set already (the
+/// user's choice, or a process started so) or the CPU lacks AVX2 or FMA
+/// (those kernels would not run; OpenBLAS then picks its own, and a solve's
+/// path may differ from other machines').
+///
+/// OpenBLAS reads it once, when the library is loaded, before `main`: a
+/// program sets it by starting itself again with it (the CLI), an
+/// extension module before it is imported (the Python package).
+pub fn pinned_blas_kernels() -> Option<(&'static str, &'static str)> {
+    if std::env::var_os(BLAS_CORE_TYPE_VARIABLE).is_some() {
+        return None;
+    }
+    cpu_runs_pinned_kernels().then_some((BLAS_CORE_TYPE_VARIABLE, BLAS_CORE_TYPE))
+}
+
+#[cfg(target_arch = "x86_64")]
+fn cpu_runs_pinned_kernels() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn cpu_runs_pinned_kernels() -> bool {
+    false
+}
+
+/// The kernels the loaded OpenBLAS runs (`openblas_get_corename`, e.g.
+/// "Haswell"), None when OpenBLAS is not loaded.
+pub fn blas_core_name() -> Option<String> {
+    let f = symbol(c"openblas_get_corename")?;
+    // SAFETY: OpenBLAS's `char *openblas_get_corename(void)` returns a
+    // static NUL-terminated string.
+    let name: extern "C" fn() -> *const c_char = unsafe { std::mem::transmute(f) };
+    let p = name();
+    // SAFETY: as above; checked for null.
+    (!p.is_null()).then(|| unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned())
+}
+
+/// Start this program again, with the same arguments, in the environment
+/// [`pinned_blas_kernels`] names (Unix `exec`), when it names one. Returns
+/// when it names none, or with the error when the restart failed (the
+/// program then goes on with the kernels OpenBLAS picked).
+#[cfg(unix)]
+pub fn restart_with_pinned_blas() -> Option<std::io::Error> {
+    use std::os::unix::process::CommandExt;
+    let (variable, value) = pinned_blas_kernels()?;
+    let exe = match std::env::current_exe() {
+        Ok(exe) => exe,
+        Err(e) => return Some(e),
+    };
+    let mut args = std::env::args_os();
+    let arg0 = args.next().unwrap_or_else(|| exe.clone().into_os_string());
+    Some(std::process::Command::new(&exe).arg0(arg0).args(args).env(variable, value).exec())
 }
 
 static PREPARED: std::sync::Once = std::sync::Once::new();

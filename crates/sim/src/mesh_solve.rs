@@ -229,6 +229,7 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
         total_solve_seconds: None,
         selected_guess: None,
         guesses: Vec::new(),
+        blas_kernels: predgait_ipopt::reproducible::blas_core_name(),
     };
     let file = out.join("summary.json");
     summary.write(&file).map_err(|e| SimError::io(&file, e))?;

@@ -12,7 +12,7 @@
 //! Machine-to-machine variation: OpenBLAS picks its kernels by CPU at load
 //! time, and its AVX-512 kernels (`Cooperlake`, on an AMD EPYC with AVX-512)
 //! round MUMPS's dense updates differently from its AVX2 ones (`Haswell`,
-//! also what it runs on AVX2-only AMD EPYCs). The IPOPT path from a
+//! whose path is the one measured on AVX2-only machines). The IPOPT path from a
 //! quasi-random guess is sensitive to that rounding: gait1018 at 1.2 m/s
 //! reached 2273.853 with the AVX-512 kernels and 1662.193 with the AVX2
 //! ones (docs/benchmarks.md). [`pinned_blas_kernels`] names the

@@ -110,6 +110,24 @@ pub fn blas_core_name() -> Option<String> {
     (!p.is_null()).then(|| unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned())
 }
 
+/// What to tell the user when a process runs OpenBLAS's own kernels where
+/// the pinned ones would run: the variable unset (so not started with the
+/// pin, e.g. a Rust program using the library) on a CPU with AVX2 and FMA,
+/// and OpenBLAS loaded with other kernels. None otherwise.
+pub fn unpinned_kernels_note() -> Option<String> {
+    unpinned_note(pinned_blas_kernels().is_some(), blas_core_name().as_deref())
+}
+
+fn unpinned_note(pin_applies: bool, core: Option<&str>) -> Option<String> {
+    let core = core?;
+    (pin_applies && !core.eq_ignore_ascii_case(BLAS_CORE_TYPE)).then(|| {
+        format!(
+            "OpenBLAS runs its {core} kernels: a solve's path may differ from other machines' (start the process with \
+             {BLAS_CORE_TYPE_VARIABLE}={BLAS_CORE_TYPE}, as the predgait CLI does)"
+        )
+    })
+}
+
 /// Start this program again, with the same arguments, in the environment
 /// [`pinned_blas_kernels`] names (Unix `exec`), when it names one. Returns
 /// when it names none, or with the error when the restart failed (the
@@ -137,4 +155,19 @@ pub fn prepare() {
         single_threaded_ordering();
         single_threaded_blas();
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::unpinned_note;
+
+    #[test]
+    fn a_process_on_its_own_kernels_where_the_pin_applies_is_told() {
+        let note = unpinned_note(true, Some("Cooperlake")).unwrap();
+        assert!(note.contains("Cooperlake") && note.contains("OPENBLAS_CORETYPE=Haswell"), "{note}");
+        // Pinned already, the pin not applying (a chosen kernel, a CPU without AVX2), or no OpenBLAS.
+        assert_eq!(unpinned_note(true, Some("Haswell")), None);
+        assert_eq!(unpinned_note(false, Some("Cooperlake")), None);
+        assert_eq!(unpinned_note(true, None), None);
+    }
 }

@@ -65,6 +65,9 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
             progress.note(line)
         }
     };
+    if let Some(line) = predgait_ipopt::reproducible::unpinned_kernels_note() {
+        note(&line);
+    }
     let model = predgait_model::load_model(job.model).map_err(SimError::Problem)?;
     let mass = model.mass();
     let settings_file = out.join("settings.toml");

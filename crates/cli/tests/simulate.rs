@@ -577,11 +577,12 @@ fn a_stalled_solve_is_killed_and_reported_not_converged() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The CPU's flags line of /proc/cpuinfo has AVX2 and FMA (None: unreadable).
-fn cpu_has_avx2_fma() -> Option<bool> {
-    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
-    let flags: Vec<&str> = info.lines().find(|l| l.starts_with("flags"))?.split_whitespace().collect();
-    Some(flags.contains(&"avx2") && flags.contains(&"fma"))
+/// The CPU has AVX2 and FMA (std's run-time feature detection).
+fn cpu_has_avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
+    #[cfg(not(target_arch = "x86_64"))]
+    return false;
 }
 
 /// The solve's OpenBLAS kernels, as summary.json names them, after one
@@ -611,10 +612,10 @@ fn solves_run_on_the_pinned_blas_kernels_or_the_users() {
     };
     assert_eq!(chosen, "Sandybridge");
     let pinned = blas_kernels_with(None, &dir.join("pinned")).unwrap();
-    match cpu_has_avx2_fma() {
-        Some(true) => assert_eq!(pinned, "Haswell"),
-        Some(false) => assert_ne!(pinned, "Haswell", "AVX2 kernels pinned on a CPU without AVX2 and FMA"),
-        None => println!("SKIP: /proc/cpuinfo unreadable; kernels {pinned}"),
+    if cpu_has_avx2_fma() {
+        assert_eq!(pinned, "Haswell");
+    } else {
+        assert_ne!(pinned, "Haswell", "AVX2 kernels pinned on a CPU without AVX2 and FMA");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

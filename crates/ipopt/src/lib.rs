@@ -44,6 +44,7 @@
 //! assert!((r.x[0] - 1.0).abs() < 1e-6);
 //! ```
 
+pub mod allocator;
 mod ffi;
 mod options;
 mod status;
@@ -304,6 +305,7 @@ pub fn solve<P: Nlp>(
 ) -> Result<SolveResult, IpoptError> {
     let start = Instant::now();
     reproducible::prepare();
+    allocator::keep_freed_memory();
     let n = problem.n();
     let m = problem.m();
     let n_i = to_index(n, "n")?;

@@ -50,6 +50,10 @@ pub struct SimulateArgs {
     /// Replace the contents of a non-empty --out folder (otherwise refused)
     #[arg(long)]
     pub force: bool,
+    /// Folder of fitted muscle-geometry surrogates, one file per geometry,
+    /// shared with other runs (default: --out's .surrogates)
+    #[arg(long, value_name = "DIR")]
+    pub surrogate_cache: Option<PathBuf>,
     /// Run by a supervising predgait (ChildProcess): solve in this process,
     /// report each IPOPT iteration on standard error, leave the outcome line
     /// to the parent
@@ -99,8 +103,18 @@ pub fn run(args: &SimulateArgs) -> Result<crate::cli::Outcome, String> {
     let interrupt = predgait_ipopt::interrupt_flag();
     let _ = ctrlc::set_handler(move || interrupt.store(true, std::sync::atomic::Ordering::SeqCst));
     let n_guesses = guesses.len();
-    let sim =
-        Simulation { model, settings, solve, guesses, out: args.out.clone(), jobs, personalization, quiet: args.quiet, force: args.force };
+    let sim = Simulation {
+        model,
+        settings,
+        solve,
+        guesses,
+        out: args.out.clone(),
+        jobs,
+        personalization,
+        quiet: args.quiet,
+        force: args.force,
+        surrogate_cache: args.surrogate_cache.clone(),
+    };
     if args.supervised {
         let summary = sim.run(&InProcess, &Supervised).map_err(|e| e.to_string())?;
         return Ok(if summary.converged { crate::cli::Outcome::Done } else { crate::cli::Outcome::NotConverged });

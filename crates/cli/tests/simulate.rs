@@ -449,6 +449,11 @@ fn mesh_continuation_solves_the_coarse_meshes_first() {
     let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--mesh", "4", "--max-iter", "2", "--out", out.to_str().unwrap()]);
     assert_eq!(code, NOT_CONVERGED, "{err}");
     assert!(err.contains("interpolated onto 3") && err.contains("interpolated onto 4"), "{err}");
+    // The first stage fits the muscle-geometry surrogates, the others read them.
+    assert_eq!(err.matches("surrogates fitted and stored in").count(), 1, "{err}");
+    assert_eq!(err.matches("surrogates read from").count(), 2, "{err}");
+    let cached: Vec<_> = std::fs::read_dir(out.join(".surrogates")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert!(cached.len() == 1 && cached[0].extension().is_some_and(|e| e == "json"), "{cached:?}");
     check_outputs(&out.join("mesh-2"), 2);
     check_outputs(&out.join("mesh-3"), 3);
     check_outputs(&out, 4);

@@ -17,4 +17,5 @@ pub mod solution_file;
 pub mod solve;
 pub mod sparsity;
 pub mod specific_tension;
+pub mod surrogate_cache;
 pub mod transcription;

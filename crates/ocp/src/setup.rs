@@ -6,6 +6,7 @@ use crate::bounds::{CoordinateBounds, CoordinateBoundsSource};
 use crate::names::{flips_sign_in_mirror, unknown_name};
 pub use crate::names::{matches_unsided, mirror_name};
 use crate::point::{DistanceConstraint, PointDynamics};
+use crate::surrogate_cache::{SurrogateCache, SurrogateOrigin};
 use crate::transcription::{CostWeights, GaitNlp, Periodicity, PointBounds, TranscriptionSettings};
 use predgait_model::activation::ActivationModel;
 use predgait_model::force_elements::{ActuatorKind, ForceElements, PassiveElement};
@@ -334,6 +335,18 @@ pub fn standing_pelvis_height(model: &Model, forces: &ForceElements) -> Option<f
 /// Build the NLP with its initial guess (see [`Guess`]); pelvis height
 /// bounds are factors of the guess's mean pelvis height.
 pub fn build_with_guess(model: Model, s: &SimulationSettings, guess: &Guess) -> Result<GaitNlp, String> {
+    build_with_guess_cached(model, s, guess, None).map(|(nlp, _)| nlp)
+}
+
+/// [`build_with_guess`], the muscle-geometry surrogates read from `cache`
+/// when it holds this geometry's, else fitted (and stored there); returns
+/// where they came from too.
+pub fn build_with_guess_cached(
+    model: Model,
+    s: &SimulationSettings,
+    guess: &Guess,
+    cache: Option<&SurrogateCache>,
+) -> Result<(GaitNlp, SurrogateOrigin), String> {
     if let Guess::Motion(m, file) = guess {
         // A motion whose header does not say inDegrees is in radians
         // (OpenSim's rule); refuse one whose angles are clearly degrees.
@@ -353,12 +366,12 @@ pub fn build_with_guess(model: Model, s: &SimulationSettings, guess: &Guess) -> 
         }
         _ => standing_pelvis_height(&model, &forces),
     };
-    let mut nlp = build_inner(model, s, height)?;
+    let (mut nlp, origin) = build_inner(model, s, height, cache)?;
     nlp.guess = match guess {
         Guess::QuasiRandom => quasi_random_guess(&nlp, s),
         Guess::Motion(m, file) => motion_guess(&nlp, s, m, file)?,
     };
-    Ok(nlp)
+    Ok((nlp, origin))
 }
 
 /// Build the NLP with the quasi-random initial guess (PredSim's: forward
@@ -433,12 +446,20 @@ fn check_setting_names(model: &Model, s: &SimulationSettings) -> Result<(), Stri
     Ok(())
 }
 
-fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>) -> Result<GaitNlp, String> {
+fn build_inner(
+    model: Model,
+    s: &SimulationSettings,
+    pelvis_height: Option<f64>,
+    cache: Option<&SurrogateCache>,
+) -> Result<(GaitNlp, SurrogateOrigin), String> {
     check_setting_names(&model, s)?;
     let model = remove_muscles(model, &s.removed_muscles)?;
     let fx = forward_coordinate(&model)?;
-    let surrogates = fit_model_surrogates(&model, &SurrogateOptions { tolerance: s.surrogate_tolerance, ..Default::default() })
-        .map_err(|e| e.to_string())?;
+    let fit = SurrogateOptions { tolerance: s.surrogate_tolerance, ..Default::default() };
+    let (surrogates, origin) = match cache {
+        Some(c) => c.surrogates(&model, &fit)?,
+        None => (fit_model_surrogates(&model, &fit).map_err(|e| e.to_string())?, SurrogateOrigin::Fitted),
+    };
     let mut muscles = MuscleSet::new(&model);
     for (k, m) in model.muscles.iter().enumerate() {
         if let Some(kt) = s.tendon_stiffness {
@@ -623,7 +644,7 @@ fn build_inner(model: Model, s: &SimulationSettings, pelvis_height: Option<f64>)
     };
     let mut nlp = GaitNlp::new(dynamics, settings, PointBounds { lo, hi }, s.final_time_bounds, Vec::new());
     nlp.pelvis_height = pelvis_height;
-    Ok(nlp)
+    Ok((nlp, origin))
 }
 
 /// The problem's controls drive a coordinate through muscles or through an

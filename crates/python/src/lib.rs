@@ -154,8 +154,18 @@ fn simulate(
         None => 1,
     };
     let quiet = progress.is_none();
-    let sim =
-        Simulation { model: PathBuf::from(model), settings, solve, guesses, out: PathBuf::from(out), jobs, personalization, quiet, force };
+    let sim = Simulation {
+        model: PathBuf::from(model),
+        settings,
+        solve,
+        guesses,
+        out: PathBuf::from(out),
+        jobs,
+        personalization,
+        quiet,
+        force,
+        surrogate_cache: None,
+    };
     let progress = PyProgress { callback: progress };
     let summary = py.allow_threads(|| sim.run(&InProcess, &progress)).map_err(err)?;
     serde_json::to_string(&summary).map_err(err)

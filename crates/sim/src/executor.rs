@@ -98,6 +98,9 @@ impl ChildProcess {
         if job.quiet {
             cmd.arg("--quiet");
         }
+        if let Some(dir) = job.surrogate_cache {
+            cmd.arg("--surrogate-cache").arg(dir);
+        }
         if supervised {
             cmd.arg("--supervised");
         }
@@ -285,6 +288,7 @@ mod tests {
             personalization: None,
             quiet: false,
             force: false,
+            surrogate_cache: None,
         }
     }
 

@@ -21,6 +21,9 @@ pub struct Job<'a> {
     pub personalization: Option<&'a PersonalizationChoice>,
     /// No progress lines (IPOPT's iterations).
     pub quiet: bool,
+    /// The folder of muscle-geometry surrogates the solves share
+    /// ([`predgait_ocp::surrogate_cache`]); None: each solve fits its own.
+    pub surrogate_cache: Option<&'a Path>,
 }
 
 impl<'a> Job<'a> {

@@ -27,6 +27,7 @@
 //!     personalization: None,
 //!     quiet: false,
 //!     force: false,
+//!     surrogate_cache: None,
 //! };
 //! let summary = sim.run(&InProcess, &Console)?;
 //! println!("{} after {} iterations: {}", summary.status, summary.iterations, summary.objective);

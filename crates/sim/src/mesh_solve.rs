@@ -13,7 +13,8 @@ use predgait_formats::summary::{DualResidual, Sides};
 use predgait_formats::Summary;
 use predgait_ipopt::OptionValue;
 use predgait_ocp::results::{cost_of_transport, cost_terms, stance_percent, trajectories, write_trajectories};
-use predgait_ocp::setup::{build_with_guess, Guess};
+use predgait_ocp::setup::{build_with_guess_cached, Guess};
+use predgait_ocp::surrogate_cache::SurrogateCache;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -73,7 +74,11 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     let settings_file = out.join("settings.toml");
     std::fs::write(&settings_file, settings_toml(s, ip, job.model, job.guess)).map_err(|e| SimError::io(&settings_file, e))?;
     let t0 = Instant::now();
-    let mut nlp = build_with_guess(model, s, guess).map_err(SimError::Problem)?;
+    let cache = job.surrogate_cache.map(SurrogateCache::new);
+    let (mut nlp, origin) = build_with_guess_cached(model, s, guess, cache.as_ref()).map_err(SimError::Problem)?;
+    if let Some(line) = origin.note() {
+        note(&line);
+    }
     // A previous solution: its variables and multipliers (IPOPT warm start).
     let warm = match solution_file_of(job.guess) {
         Some(file) => {

@@ -36,7 +36,16 @@ pub struct Simulation {
     /// Replace what `out` holds (otherwise a non-empty `out` is refused;
     /// [`crate::output_folder`]).
     pub force: bool,
+    /// The folder of muscle-geometry surrogates shared by the solves
+    /// (a study's, for its models that share a geometry); None:
+    /// [`SURROGATE_FOLDER`] in `out`.
+    pub surrogate_cache: Option<PathBuf>,
 }
+
+/// The folder in a run's `out` that holds its muscle-geometry surrogates
+/// when no other is given: fitted by the first stage of the first guess,
+/// read by every other solve of the run ([`predgait_ocp::surrogate_cache`]).
+pub const SURROGATE_FOLDER: &str = ".surrogates";
 
 /// The files of the selected guess's solve that become the run's results.
 const RESULT_FILES: [&str; 10] = [
@@ -79,7 +88,8 @@ impl Simulation {
             crate::personalization::check_model(&model, &self.model, p, &self.settings)?;
         }
         let folder = OutputFolder::prepare(&self.out, self.force, &self.guesses)?;
-        let staged = Simulation { out: folder.staging().to_path_buf(), ..self.clone() };
+        let surrogate_cache = Some(self.surrogate_cache.clone().unwrap_or_else(|| folder.staging().join(SURROGATE_FOLDER)));
+        let staged = Simulation { out: folder.staging().to_path_buf(), surrogate_cache, ..self.clone() };
         let summary = staged.run_in(&guesses, exec, progress)?;
         folder.commit()?;
         Ok(summary)
@@ -96,6 +106,7 @@ impl Simulation {
                 out,
                 personalization: sim.personalization.as_ref(),
                 quiet: sim.quiet,
+                surrogate_cache: sim.surrogate_cache.as_deref(),
             }
         }
         if self.guesses.len() == 1 {
@@ -321,7 +332,7 @@ mod tests {
 
     /// A job of `settings` and `solve` from `guess` into `out`.
     fn job<'a>(settings: &'a SimulationSettings, solve: &'a SolveSettings, guess: &'a str, out: &'a std::path::Path) -> Job<'a> {
-        Job { model: "no-model.osim".as_ref(), settings, solve, guess, out, personalization: None, quiet: true }
+        Job { model: "no-model.osim".as_ref(), settings, solve, guess, out, personalization: None, quiet: true, surrogate_cache: None }
     }
 
     #[test]

@@ -7,6 +7,8 @@
 //! OUT/failed/<solve>.json   a solver command that failed (retried on the next run)
 //! OUT/logs/<solve>.log      output of the last attempt
 //! OUT/tmp/                  staging; anything left here is an unfinished attempt
+//! OUT/surrogates/           muscle-geometry surrogates, one file per geometry, fitted by the
+//!                           first solve of a geometry and read by the others
 //! OUT/analysis/, OUT/report/, OUT/slurm/
 //! ```
 
@@ -85,6 +87,12 @@ impl Store {
 
     pub fn solve_dir(&self, s: &SolveSpec) -> PathBuf {
         self.root.join("solves").join(s.id())
+    }
+
+    /// The muscle-geometry surrogates the solves share: the models of a participant that
+    /// share a geometry (GEN, W, C, WC) fit them once (predgait-ocp's `surrogate_cache` module).
+    pub fn surrogate_dir(&self) -> PathBuf {
+        self.root.join("surrogates")
     }
 
     pub fn personalized_dir(&self, participant: &str) -> PathBuf {
@@ -168,6 +176,7 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         a.extend(["--config".into(), c.display().to_string()]);
     }
     a.extend(["--speed".into(), p.speed.to_string(), "--guess".into(), guess, "--mesh".into(), study.mesh.to_string()]);
+    a.extend(["--surrogate-cache".into(), store.surrogate_dir().display().to_string()]);
     if let Some(m) = study.max_iter {
         a.extend(["--max-iter".into(), m.to_string()]);
     }

@@ -143,7 +143,7 @@ class Result:
 
 
 def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=None, out=None, force=False, progress=None, cycles=None,
-             personalization=None, variant=None, jobs=None):
+             personalization=None, variant=None, jobs=None, surrogate_cache=None):
     """Solve the predictive simulation (`predgait simulate`, in this process).
 
     model: a Model or a path; config: a SIM.toml; speed (m/s), mesh
@@ -156,7 +156,10 @@ def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=N
     config's output_cycles, 1); personalization, variant: a
     personalization.json of `personalize` and one of its models (GEN, W,
     C, G, WC, WG, CG, WCG), together; jobs: guesses solved at a time
-    (in this process they take turns: IPOPT's MUMPS is not re-entrant).
+    (in this process they take turns: IPOPT's MUMPS is not re-entrant);
+    surrogate_cache: a folder where the muscle-geometry surrogates are
+    fitted once and read by every run of the same geometry (default: out's
+    .surrogates, for this run's solves only).
     Returns a Result; a run that ends without converging is a Result with
     summary["converged"] False.
     """
@@ -164,15 +167,16 @@ def simulate(model, config=None, speed=None, guesses=None, mesh=None, max_iter=N
     personalization = os.fspath(personalization) if personalization is not None else None
     guesses = [os.fspath(g) for g in guesses] if guesses is not None else None
     config = os.fspath(config) if config is not None else None
+    surrogate_cache = os.fspath(surrogate_cache) if surrogate_cache is not None else None
     if out is None:
         with tempfile.TemporaryDirectory(prefix="predgait-") as tmp:
             target = os.path.join(tmp, "out")
-            summary = json.loads(_native.simulate(path, target, config, speed, guesses, mesh, max_iter, force, progress, cycles, personalization, variant, jobs))
+            summary = json.loads(_native.simulate(path, target, config, speed, guesses, mesh, max_iter, force, progress, cycles, personalization, variant, jobs, surrogate_cache))
             result = Result(summary, target)
             result.out = None
             return result
     out = os.fspath(out)
-    summary = json.loads(_native.simulate(path, out, config, speed, guesses, mesh, max_iter, force, progress, cycles, personalization, variant, jobs))
+    summary = json.loads(_native.simulate(path, out, config, speed, guesses, mesh, max_iter, force, progress, cycles, personalization, variant, jobs, surrogate_cache))
     return Result(summary, out)
 
 

@@ -77,6 +77,23 @@ def test_simulate_returns_the_summary_and_trajectories(tmp_path):
         predgait.simulate(MODEL, mesh=4, max_iter=1, out=out)
 
 
+def test_runs_of_one_geometry_share_the_surrogate_cache(tmp_path):
+    cache = tmp_path / "surrogates"
+    lines = []
+    a = predgait.simulate(MODEL, speed=1.2, mesh=4, max_iter=2, out=tmp_path / "a", surrogate_cache=cache, progress=lines.append)
+    assert any("surrogates fitted and stored in" in l for l in lines), lines
+    files = list(cache.iterdir())
+    assert len(files) == 1 and files[0].suffix == ".json"
+    lines.clear()
+    b = predgait.simulate(MODEL, speed=1.2, mesh=4, max_iter=2, out=tmp_path / "b", surrogate_cache=cache, progress=lines.append)
+    assert any("surrogates read from" in l for l in lines), lines
+    # The same fit read back: the same iterates.
+    assert b.summary["objective"] == a.summary["objective"]
+    # Without a cache folder, the run keeps its own in its output folder.
+    predgait.simulate(MODEL, speed=1.2, mesh=4, max_iter=0, out=tmp_path / "c")
+    assert len(list((tmp_path / "c" / ".surrogates").iterdir())) == 1
+
+
 def test_simulate_without_out_and_to_pandas():
     r = predgait.simulate(MODEL, speed=1.2, mesh=4, max_iter=1, cycles=2)
     # Two cycles of 4 intervals, the joining sample once.

@@ -88,10 +88,11 @@ impl Progress for PyProgress {
 /// SIM.toml) or predgait's defaults, `speed`, `mesh`, `max_iter` over them;
 /// `guesses` ("quasi-random", motion files, earlier solutions); the results
 /// written into `out` (absent or empty, or replaced with `force`), `cycles`
-/// gait cycles in the OpenSim files (SIM.toml's `output_cycles`). Returns
-/// summary.json's text. The GIL is released while IPOPT runs.
+/// gait cycles in the OpenSim files (SIM.toml's `output_cycles`), the
+/// muscle-geometry surrogates shared through `surrogate_cache` (a folder;
+/// default `out`'s .surrogates). Returns summary.json's text. The GIL is released while IPOPT runs.
 #[pyfunction]
-#[pyo3(signature = (model, out, config=None, speed=None, guesses=None, mesh=None, max_iter=None, force=false, progress=None, cycles=None, personalization=None, variant=None, jobs=None))]
+#[pyo3(signature = (model, out, config=None, speed=None, guesses=None, mesh=None, max_iter=None, force=false, progress=None, cycles=None, personalization=None, variant=None, jobs=None, surrogate_cache=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -108,6 +109,7 @@ fn simulate(
     personalization: Option<&str>,
     variant: Option<&str>,
     jobs: Option<usize>,
+    surrogate_cache: Option<&str>,
 ) -> PyResult<String> {
     let (mut settings, mut solve) = match config {
         Some(c) => predgait_sim::config::read_config(Path::new(c)).map_err(err)?,
@@ -164,7 +166,7 @@ fn simulate(
         personalization,
         quiet,
         force,
-        surrogate_cache: None,
+        surrogate_cache: surrogate_cache.map(PathBuf::from),
     };
     let progress = PyProgress { callback: progress };
     let summary = py.allow_threads(|| sim.run(&InProcess, &progress)).map_err(err)?;

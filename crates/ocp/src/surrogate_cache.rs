@@ -20,6 +20,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The cache file's layout version; a file of another is fitted again.
+/// Raise it with any change to what `fit_model_surrogates` fits from the
+/// same geometry and options, so that no run reads an older fit.
 pub const FORMAT: u32 = 1;
 
 /// One cache file: `<fingerprint>.json`.
@@ -72,6 +74,9 @@ pub enum SurrogateOrigin {
     Stored(PathBuf),
     /// The cache file could not be used (why); fitted and stored again.
     Replaced(PathBuf, String),
+    /// Fitted, but the file could not be written (why): the solve goes on,
+    /// the next one fits again.
+    NotStored(PathBuf, String),
 }
 
 impl SurrogateOrigin {
@@ -83,6 +88,9 @@ impl SurrogateOrigin {
             SurrogateOrigin::Stored(f) => Some(format!("muscle-geometry surrogates fitted and stored in {}", f.display())),
             SurrogateOrigin::Replaced(f, why) => {
                 Some(format!("muscle-geometry surrogates fitted again and stored in {} ({why})", f.display()))
+            }
+            SurrogateOrigin::NotStored(f, why) => {
+                Some(format!("warning: muscle-geometry surrogates fitted but not stored in {}: {why}", f.display()))
             }
         }
     }
@@ -107,7 +115,9 @@ impl SurrogateCache {
     /// The surrogates of `model` fitted with `opts`: read from the cache
     /// when it holds them, else fitted and stored (written to a temporary
     /// file and renamed, so that a solve running beside this one reads a
-    /// whole file or none).
+    /// whole file or none; two solves that start together may both fit).
+    /// A cache that cannot be written is no error: the surrogates are used
+    /// as fitted ([`SurrogateOrigin::NotStored`]).
     pub fn surrogates(&self, model: &Model, opts: &SurrogateOptions) -> Result<(SurrogateSet, SurrogateOrigin), String> {
         let fingerprint = geometry_fingerprint(model, opts);
         let file = self.file(&fingerprint);
@@ -120,10 +130,10 @@ impl SurrogateCache {
             Err(e) => Some(format!("unreadable: {e}")),
         };
         let set = fit_model_surrogates(model, opts).map_err(|e| e.to_string())?;
-        self.store(&file, &fingerprint, &set)?;
-        let origin = match why {
-            None => SurrogateOrigin::Stored(file),
-            Some(why) => SurrogateOrigin::Replaced(file, why),
+        let origin = match (self.store(&file, &fingerprint, &set), why) {
+            (Err(e), _) => SurrogateOrigin::NotStored(file, e),
+            (Ok(()), None) => SurrogateOrigin::Stored(file),
+            (Ok(()), Some(why)) => SurrogateOrigin::Replaced(file, why),
         };
         Ok((set, origin))
     }
@@ -142,7 +152,10 @@ impl SurrogateCache {
         let text = serde_json::to_string(&contents).map_err(|e| format!("{}: {e}", file.display()))?;
         let tmp = self.dir.join(format!(".{fingerprint}.{}.tmp", std::process::id()));
         std::fs::write(&tmp, text).map_err(|e| io(&tmp, e))?;
-        std::fs::rename(&tmp, file).map_err(|e| io(file, e))
+        std::fs::rename(&tmp, file).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            io(file, e)
+        })
     }
 }
 

@@ -118,3 +118,21 @@ fn a_damaged_or_foreign_file_is_fitted_again() {
     assert!(matches!(cache.surrogates(&m, &opts).unwrap().1, SurrogateOrigin::Read(_)));
     std::fs::remove_dir_all(&cache.dir).unwrap();
 }
+
+#[test]
+fn a_cache_that_cannot_be_written_leaves_the_fit_in_use() {
+    let (m, opts) = (model(), SurrogateOptions::default());
+    let dir = temp_dir("not-a-folder");
+    std::fs::create_dir_all(dir.parent().unwrap()).unwrap();
+    // A file where the folder should be.
+    std::fs::write(&dir, "not a folder").unwrap();
+    let cache = SurrogateCache::new(dir.join("sub"));
+    let (set, origin) = cache.surrogates(&m, &opts).unwrap();
+    assert_same(&set, &fit_model_surrogates(&m, &opts).unwrap());
+    match &origin {
+        SurrogateOrigin::NotStored(f, why) => assert!(f.starts_with(&dir) && why.contains("sub"), "{why}"),
+        o => panic!("{o:?}"),
+    }
+    assert!(origin.note().unwrap().starts_with("warning:"));
+    std::fs::remove_file(&dir).unwrap();
+}

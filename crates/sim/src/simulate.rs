@@ -43,8 +43,9 @@ pub struct Simulation {
 }
 
 /// The folder in a run's `out` that holds its muscle-geometry surrogates
-/// when no other is given: fitted by the first stage of the first guess,
-/// read by every other solve of the run ([`predgait_ocp::surrogate_cache`]).
+/// when no other is given: fitted by the run's first solve, read by the
+/// solves after it (guesses solved side by side may each fit once;
+/// [`predgait_ocp::surrogate_cache`]).
 pub const SURROGATE_FOLDER: &str = ".surrogates";
 
 /// The files of the selected guess's solve that become the run's results.

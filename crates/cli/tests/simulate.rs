@@ -156,6 +156,14 @@ fn bad_simulate_input() {
     let (code, err) = simulate(&["--guess", "/nonexistent/solution.bin", "--mesh", "4", "--out", dir.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/solution.bin"), "{err}");
+    // A surrogate folder that cannot be made: refused before anything is written.
+    let not_a_folder = dir.join("surrogates-file");
+    std::fs::write(&not_a_folder, "a file").unwrap();
+    let out = dir.join("never-made");
+    let (code, err) = simulate(&["--mesh", "4", "--surrogate-cache", not_a_folder.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("surrogate cache") && err.contains("surrogates-file"), "{err}");
+    assert!(!out.exists());
     std::fs::write(&cfg, "[simulation]\nguess_pelvis_height = -0.9\n").unwrap();
     let (code, err) = simulate(&["--config", cfg.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
     assert_eq!(code, 2);

@@ -55,16 +55,9 @@ fn study_runs_the_real_simulate_command() {
         assert!(args.windows(2).any(|w| w == ["--mesh", "10"]) && args.windows(2).any(|w| w == ["--max-iter", "3"]));
         assert!(args.windows(2).any(|w| w == ["--speed", "1.2"]));
         assert_eq!(rec["converged"], false, "3 iterations cannot converge: {rec}");
-        let cache = dir.join("out/surrogates").canonicalize().unwrap();
-        assert!(
-            args.windows(2).any(|w| w[0] == "--surrogate-cache" && PathBuf::from(w[1]).canonicalize().ok() == Some(cache.clone())),
-            "{args:?}"
-        );
+        // A solver of the user's own gets the contract's arguments only.
+        assert!(!args.contains(&"--surrogate-cache"), "{args:?}");
     }
-    // The two solves of one geometry share one file of surrogates.
-    let files: Vec<_> = std::fs::read_dir(dir.join("out/surrogates")).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert_eq!(files.len(), 1, "{files:?}");
-    assert!(files[0].to_string_lossy().ends_with(".json"));
     let a: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/analysis/analysis.json")).unwrap()).unwrap();
     assert_eq!(a["participants"][0]["models"][0]["note"], "none of the 2 finished solves converged");
     std::fs::remove_dir_all(&dir).ok();

@@ -7,6 +7,10 @@
 //! (model, workspace, state): [`kinematics::forward_kinematics`],
 //! [`dynamics::inverse_dynamics`], [`path::muscle_geometry`].
 
+/// A digest of this crate's source files (its build script): results of its
+/// algorithms kept on disk name the code that computed them.
+pub const SOURCE_DIGEST: &str = env!("PREDGAIT_MODEL_SOURCE_DIGEST");
+
 pub mod activation;
 pub mod actuator;
 pub mod contact;

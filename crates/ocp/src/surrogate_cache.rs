@@ -19,9 +19,9 @@ use sha2::{Digest, Sha256};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The cache file's layout version; a file of another is fitted again.
-/// Raise it with any change to what `fit_model_surrogates` fits from the
-/// same geometry and options, so that no run reads an older fit.
+/// The cache file's layout version; a file of another is fitted again. (A
+/// change to the fit's code changes the fingerprint:
+/// [`predgait_model::SOURCE_DIGEST`] is part of it.)
 pub const FORMAT: u32 = 1;
 
 /// One cache file: `<fingerprint>.json`.
@@ -140,6 +140,13 @@ impl SurrogateCache {
 
     fn store(&self, file: &Path, fingerprint: &str, set: &SurrogateSet) -> Result<(), String> {
         let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+        // JSON has no NaN or infinity: such a file would never read back.
+        if let Some(m) = set.muscles.iter().find(|m| {
+            let q = &m.quality;
+            ![q.length_rms, q.length_max, q.moment_arm_rms, q.moment_arm_max].iter().chain(m.poly.coefficients()).all(|v| v.is_finite())
+        }) {
+            return Err(format!("muscle {}: a fit or its quality is not finite", m.muscle));
+        }
         std::fs::create_dir_all(&self.dir).map_err(|e| io(&self.dir, e))?;
         let contents = CacheFile {
             format: FORMAT,
@@ -150,7 +157,9 @@ impl SurrogateCache {
             muscles: set.muscles.iter().map(cached).collect(),
         };
         let text = serde_json::to_string(&contents).map_err(|e| format!("{}: {e}", file.display()))?;
-        let tmp = self.dir.join(format!(".{fingerprint}.{}.tmp", std::process::id()));
+        // Unique to this writer, also among hosts sharing the folder (a cluster's).
+        let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+        let tmp = self.dir.join(format!(".{fingerprint}.{}.{nanos}.tmp", std::process::id()));
         std::fs::write(&tmp, text).map_err(|e| io(&tmp, e))?;
         std::fs::rename(&tmp, file).map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
@@ -195,10 +204,14 @@ fn read(text: &str, model: &Model, fingerprint: &str) -> Result<SurrogateSet, St
     }
     let mut muscles = Vec::with_capacity(f.muscles.len());
     for (c, m) in f.muscles.into_iter().zip(&model.muscles) {
-        let names_match = c.coordinate_indices.len() == c.coordinates.len()
-            && c.coordinate_indices.iter().zip(&c.coordinates).all(|(&i, n)| model.coordinates.get(i).is_some_and(|k| &k.name == n));
-        if c.muscle != m.name || !names_match {
+        // The fit's inputs: the muscle's spanned coordinates that are not locked.
+        let inputs: Vec<usize> = m.spanned_coordinates.iter().copied().filter(|&i| !model.coordinates[i].locked).collect();
+        let names: Vec<&str> = inputs.iter().map(|&i| model.coordinates[i].name.as_str()).collect();
+        if c.muscle != m.name || c.coordinate_indices != inputs || c.coordinates != names {
             return Err(format!("muscle {} does not match the model's {}", c.muscle, m.name));
+        }
+        if c.box_lo.len() != inputs.len() {
+            return Err(format!("muscle {}: a box of {} coordinates for {} inputs", c.muscle, c.box_lo.len(), inputs.len()));
         }
         let poly =
             PolySurrogate::from_parts(c.box_lo, c.box_hi, c.order, c.coefficients).map_err(|e| format!("muscle {}: {e}", c.muscle))?;
@@ -223,13 +236,14 @@ fn read(text: &str, model: &Model, fingerprint: &str) -> Result<SurrogateSet, St
     Ok(SurrogateSet { muscles, sampling_description: f.sampling_description, tolerance: f.tolerance })
 }
 
-/// SHA-256 (hex) of what the fit depends on: the fit's options and the
-/// model's geometry, each written out in full (Rust's `Debug` form, whose
-/// floats round-trip). Muscle parameters are left out, so models that
-/// differ only in them share the fingerprint.
+/// SHA-256 (hex) of what the fit depends on: the code that fits (the model
+/// crate's source digest), the fit's options and the model's geometry, each
+/// written out in full (Rust's `Debug` form, whose floats round-trip).
+/// Muscle parameters are left out, so models that differ only in them share
+/// the fingerprint.
 pub fn geometry_fingerprint(model: &Model, opts: &SurrogateOptions) -> String {
     let mut d = String::new();
-    let _ = writeln!(d, "predgait muscle-geometry surrogates, format {FORMAT}");
+    let _ = writeln!(d, "predgait muscle-geometry surrogates, format {FORMAT}, code {}", predgait_model::SOURCE_DIGEST);
     let _ = writeln!(d, "{opts:?}");
     for b in &model.bodies {
         let _ = writeln!(d, "body {:?}", b.name);

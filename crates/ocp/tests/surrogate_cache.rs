@@ -1,6 +1,7 @@
 //! The muscle-geometry surrogate cache: what is read back is what was
 //! fitted, to the bit; models that differ only in muscle parameters share a
-//! file, a changed geometry does not; a damaged file is fitted again.
+//! file, a changed geometry does not; a damaged file is fitted again; a
+//! folder that cannot be written leaves the fit in use.
 
 use predgait_model::muscle_surrogate::{fit_model_surrogates, SurrogateOptions, SurrogateSet};
 use predgait_model::Model;
@@ -113,6 +114,24 @@ fn a_damaged_or_foreign_file_is_fitted_again() {
     match origin {
         SurrogateOrigin::Replaced(_, why) => assert!(why.contains("not_a_muscle"), "{why}"),
         o => panic!("{o:?}"),
+    }
+    // A box of the wrong size, and another coordinate than the muscle spans (each would
+    // fail later, in the solve): fitted again.
+    type Tamper = fn(&mut serde_json::Value);
+    let tampers: [(Tamper, &str); 2] = [
+        (|v| drop(v["muscles"][0]["box_lo"].as_array_mut().unwrap().pop()), "a box of"),
+        (|v| v["muscles"][0]["coordinate_indices"][0] = serde_json::json!(0), "does not match"),
+    ];
+    for (tamper, said) in tampers {
+        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        tamper(&mut v);
+        std::fs::write(&file, v.to_string()).unwrap();
+        let (set, origin) = cache.surrogates(&m, &opts).unwrap();
+        assert_same(&set, &fitted);
+        match origin {
+            SurrogateOrigin::Replaced(_, why) => assert!(why.contains(said), "{why}"),
+            o => panic!("{o:?}"),
+        }
     }
     // Mended: read again.
     assert!(matches!(cache.surrogates(&m, &opts).unwrap().1, SurrogateOrigin::Read(_)));

@@ -88,6 +88,11 @@ impl Simulation {
         if let Some(p) = &self.personalization {
             crate::personalization::check_model(&model, &self.model, p, &self.settings)?;
         }
+        // A surrogate folder given is made (or found) before any solve: one
+        // that cannot be is an error naming it, not a warning per solve.
+        if let Some(dir) = &self.surrogate_cache {
+            std::fs::create_dir_all(dir).map_err(|e| SimError::Problem(format!("surrogate cache {}: {e}", dir.display())))?;
+        }
         let folder = OutputFolder::prepare(&self.out, self.force, &self.guesses)?;
         let surrogate_cache = Some(self.surrogate_cache.clone().unwrap_or_else(|| folder.staging().join(SURROGATE_FOLDER)));
         let staged = Simulation { out: folder.staging().to_path_buf(), surrogate_cache, ..self.clone() };

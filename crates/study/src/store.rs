@@ -8,7 +8,8 @@
 //! OUT/logs/<solve>.log      output of the last attempt
 //! OUT/tmp/                  staging; anything left here is an unfinished attempt
 //! OUT/surrogates/           muscle-geometry surrogates, one file per geometry, fitted by the
-//!                           first solve of a geometry and read by the others
+//!                           first solve of a geometry and read by the others (the running
+//!                           predgait as the solver; a `solver` of the user's own is not told)
 //! OUT/analysis/, OUT/report/, OUT/slurm/
 //! ```
 
@@ -176,7 +177,11 @@ pub fn simulate_args(study: &Study, store: &Store, s: &SolveSpec) -> Result<Vec<
         a.extend(["--config".into(), c.display().to_string()]);
     }
     a.extend(["--speed".into(), p.speed.to_string(), "--guess".into(), guess, "--mesh".into(), study.mesh.to_string()]);
-    a.extend(["--surrogate-cache".into(), store.surrogate_dir().display().to_string()]);
+    // The running predgait shares one surrogate folder among the study's solves; a solver of
+    // the user's own gets the documented contract's arguments only.
+    if study.solver.is_none() {
+        a.extend(["--surrogate-cache".into(), store.surrogate_dir().display().to_string()]);
+    }
     if let Some(m) = study.max_iter {
         a.extend(["--max-iter".into(), m.to_string()]);
     }

@@ -90,6 +90,10 @@ impl Executor for StandIn {
         let model_file = PathBuf::from(arg(args, "--model"));
         let model = model_file.file_stem().unwrap().to_string_lossy().into_owned();
         let guess = arg(args, "--guess").to_string();
+        // The study's own solver (no `solver` key) shares one surrogate folder, OUT/surrogates.
+        let cache = PathBuf::from(arg(args, "--surrogate-cache"));
+        assert_eq!(cache.file_name().unwrap(), "surrogates");
+        assert_eq!(cache.parent(), out.ancestors().find(|a| a.join("solves").is_dir()), "{args:?}");
         self.calls.lock().unwrap().push(format!("{model} {guess}"));
         // The "prediction" depends on the model file's contents only (k from its bytes).
         let text = std::fs::read_to_string(&model_file).unwrap();

@@ -198,13 +198,19 @@ pub fn exact_length_and_moment_arms(
     (length, arms)
 }
 
+/// The inputs of muscle `k`'s surrogate: the coordinates it spans that are
+/// not locked, in model order.
+pub fn surrogate_inputs(model: &Model, k: usize) -> Vec<usize> {
+    model.muscles[k].spanned_coordinates.iter().copied().filter(|&c| !model.coordinates[c].locked).collect()
+}
+
 /// Fit a surrogate for every muscle of the model.
 pub fn fit_model_surrogates(model: &Model, opts: &SurrogateOptions) -> Result<SurrogateSet, SurrogateError> {
     let mut kin = KinematicsData::<Dual64>::new(model);
     let mut buf = Vec::new();
     let mut out = Vec::new();
     for (k, m) in model.muscles.iter().enumerate() {
-        let coords: Vec<usize> = m.spanned_coordinates.iter().copied().filter(|&c| !model.coordinates[c].locked).collect();
+        let coords = surrogate_inputs(model, k);
         let (lo, hi): (Vec<f64>, Vec<f64>) = coords.iter().map(|&c| sampling_range(model, c, &opts.ranges).0).map(|r| (r[0], r[1])).unzip();
         let n = coords.len();
         let top = (opts.min_order..=opts.max_order).rev().find(|&o| n_terms(n, o) <= 1000).unwrap_or(opts.min_order);

@@ -726,7 +726,7 @@ pub fn fit_weighted(samples: &[MtuSample], order: usize, moment_arm_weight: f64)
 /// Accuracy of a surrogate on a sample set (validation set for [`fit_auto`]).
 /// Moment-arm figures are taken over all samples and coordinates (0 when the
 /// muscle spans no coordinate).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FitQuality {
     pub order: usize,
     /// RMS length error (m).

@@ -11,7 +11,7 @@
 //! others read them. The numbers are those of the fit to the bit (JSON
 //! with round-trip floats), so a solve takes the same path either way.
 
-use predgait_model::muscle_surrogate::{fit_model_surrogates, MuscleSurrogate, SurrogateOptions, SurrogateSet};
+use predgait_model::muscle_surrogate::{fit_model_surrogates, surrogate_inputs, MuscleSurrogate, SurrogateOptions, SurrogateSet};
 use predgait_model::surrogate::{FitQuality, PolySurrogate};
 use predgait_model::Model;
 use serde::{Deserialize, Serialize};
@@ -48,19 +48,9 @@ struct CachedMuscle {
     box_lo: Vec<f64>,
     box_hi: Vec<f64>,
     coefficients: Vec<f64>,
-    quality: CachedQuality,
+    quality: FitQuality,
     tolerance_reached: bool,
     discontinuities: Vec<String>,
-}
-
-/// [`FitQuality`].
-#[derive(Debug, Serialize, Deserialize)]
-struct CachedQuality {
-    order: usize,
-    length_rms: f64,
-    length_max: f64,
-    moment_arm_rms: f64,
-    moment_arm_max: f64,
 }
 
 /// Where a solve's surrogates came from.
@@ -169,7 +159,6 @@ impl SurrogateCache {
 }
 
 fn cached(m: &MuscleSurrogate) -> CachedMuscle {
-    let q = &m.quality;
     CachedMuscle {
         muscle: m.muscle.clone(),
         coordinates: m.coordinates.clone(),
@@ -178,13 +167,7 @@ fn cached(m: &MuscleSurrogate) -> CachedMuscle {
         box_lo: m.poly.box_lo().to_vec(),
         box_hi: m.poly.box_hi().to_vec(),
         coefficients: m.poly.coefficients().to_vec(),
-        quality: CachedQuality {
-            order: q.order,
-            length_rms: q.length_rms,
-            length_max: q.length_max,
-            moment_arm_rms: q.moment_arm_rms,
-            moment_arm_max: q.moment_arm_max,
-        },
+        quality: m.quality,
         tolerance_reached: m.tolerance_reached,
         discontinuities: m.discontinuities.clone(),
     }
@@ -203,9 +186,8 @@ fn read(text: &str, model: &Model, fingerprint: &str) -> Result<SurrogateSet, St
         return Err(format!("{} muscles, the model has {}", f.muscles.len(), model.muscles.len()));
     }
     let mut muscles = Vec::with_capacity(f.muscles.len());
-    for (c, m) in f.muscles.into_iter().zip(&model.muscles) {
-        // The fit's inputs: the muscle's spanned coordinates that are not locked.
-        let inputs: Vec<usize> = m.spanned_coordinates.iter().copied().filter(|&i| !model.coordinates[i].locked).collect();
+    for (k, (c, m)) in f.muscles.into_iter().zip(&model.muscles).enumerate() {
+        let inputs = surrogate_inputs(model, k);
         let names: Vec<&str> = inputs.iter().map(|&i| model.coordinates[i].name.as_str()).collect();
         if c.muscle != m.name || c.coordinate_indices != inputs || c.coordinates != names {
             return Err(format!("muscle {} does not match the model's {}", c.muscle, m.name));
@@ -215,20 +197,13 @@ fn read(text: &str, model: &Model, fingerprint: &str) -> Result<SurrogateSet, St
         }
         let poly =
             PolySurrogate::from_parts(c.box_lo, c.box_hi, c.order, c.coefficients).map_err(|e| format!("muscle {}: {e}", c.muscle))?;
-        let q = c.quality;
         muscles.push(MuscleSurrogate {
             muscle: c.muscle,
             coordinates: c.coordinates,
             coordinate_indices: c.coordinate_indices,
             n_terms: poly.n_terms(),
             poly,
-            quality: FitQuality {
-                order: q.order,
-                length_rms: q.length_rms,
-                length_max: q.length_max,
-                moment_arm_rms: q.moment_arm_rms,
-                moment_arm_max: q.moment_arm_max,
-            },
+            quality: c.quality,
             tolerance_reached: c.tolerance_reached,
             discontinuities: c.discontinuities,
         });

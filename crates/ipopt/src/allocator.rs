@@ -31,24 +31,23 @@ mod glibc {
     pub const M_MMAP_MAX: c_int = -4;
 }
 
-static KEPT: std::sync::Once = std::sync::Once::new();
+static KEPT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
 
 /// Once per process: no `mmap`ped blocks, and the heap trimmed only above
 /// 2 GiB of free memory at its top. Returns whether glibc took both
 /// settings (false elsewhere than on Linux with glibc, where nothing is
 /// changed).
 pub fn keep_freed_memory() -> bool {
-    static TAKEN: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-    KEPT.call_once(|| {
+    *KEPT.get_or_init(|| {
         #[cfg(all(target_os = "linux", target_env = "gnu"))]
         {
             // SAFETY: mallopt only changes the allocator's parameters; it
             // returns 1 on success.
-            let taken = unsafe { glibc::mallopt(glibc::M_MMAP_MAX, 0) == 1 && glibc::mallopt(glibc::M_TRIM_THRESHOLD, i32::MAX) == 1 };
-            TAKEN.store(taken, std::sync::atomic::Ordering::SeqCst);
+            unsafe { glibc::mallopt(glibc::M_MMAP_MAX, 0) == 1 && glibc::mallopt(glibc::M_TRIM_THRESHOLD, i32::MAX) == 1 }
         }
-    });
-    TAKEN.load(std::sync::atomic::Ordering::SeqCst)
+        #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+        false
+    })
 }
 
 #[cfg(test)]

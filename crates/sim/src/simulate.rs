@@ -187,11 +187,16 @@ pub fn solve_guess(job: &Job, exec: &dyn Executor, progress: &dyn Progress) -> R
 /// objective 15,760; BCN_CP1: 3563 against 1439), and the full cycles
 /// after it to 15,073 and, after 331 s, 1647.8. From this stage they reach
 /// 1662.2 and 1645.8 on PredSim's bounds (docs/benchmarks.md).
+///
+/// `s` is a full-cycle problem: its `guess_final_time`, the full cycle's
+/// duration, is halved for the half cycle's quasi-random guess (PredSim's
+/// rule by speed, when it is unset, gives the half cycle's own).
 fn half_cycle_problem(s: &SimulationSettings, n: usize) -> SimulationSettings {
     SimulationSettings {
         mesh_intervals: n,
         half_cycle: true,
         activation_model: predgait_model::activation::ActivationModel::DeGroote2016,
+        guess_final_time: s.guess_final_time.map(|t| t / 2.0),
         ..s.clone()
     }
 }
@@ -309,11 +314,18 @@ mod tests {
         asked: Mutex<Vec<usize>>,
         cycles: Mutex<Vec<(bool, bool)>>,
         activation: Mutex<Vec<ActivationModel>>,
+        guess_final_time: Mutex<Vec<Option<f64>>>,
     }
 
     impl Stages {
         fn new(status: &'static str) -> Stages {
-            Stages { status, asked: Mutex::new(Vec::new()), cycles: Mutex::new(Vec::new()), activation: Mutex::new(Vec::new()) }
+            Stages {
+                status,
+                asked: Mutex::new(Vec::new()),
+                cycles: Mutex::new(Vec::new()),
+                activation: Mutex::new(Vec::new()),
+                guess_final_time: Mutex::new(Vec::new()),
+            }
         }
     }
 
@@ -322,6 +334,7 @@ mod tests {
             self.asked.lock().unwrap().push(job.settings.mesh_intervals);
             self.cycles.lock().unwrap().push((job.settings.half_cycle, job.solve.exact_hessian));
             self.activation.lock().unwrap().push(job.settings.activation_model);
+            self.guess_final_time.lock().unwrap().push(job.settings.guess_final_time);
             let text = format!(
                 r#"{{"converged": false, "status": "{}", "iterations": 7, "objective": 123.0, "speed": 1.2,
                 "gait_cycle_duration": 1.0, "stride_length": 1.2, "stance_percent": {{"r": 60.0, "l": 60.0}},
@@ -421,6 +434,23 @@ mod tests {
         solve_guess(&job, &exec, &Silent).unwrap();
         assert_eq!(*exec.cycles.lock().unwrap(), vec![(true, false), (true, true), (true, true)]);
         assert_eq!(*exec.activation.lock().unwrap(), vec![ActivationModel::DeGroote2009; 3]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_half_cycle_guess_lasts_half_the_full_cycles_given_duration() {
+        let dir = std::env::temp_dir().join(format!("predgait-half-duration-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut solve = SolveSettings::default();
+        crate::strategy::Strategy::two_d().apply(&mut solve);
+        for (given, half) in [(Some(1.1), Some(0.55)), (None, None)] {
+            let settings = SimulationSettings { mesh_intervals: 100, guess_final_time: given, ..Default::default() };
+            let exec = Stages::new("Optimal Solution Found");
+            solve_guess(&job(&settings, &solve, "quasi-random", &dir), &exec, &Silent).unwrap();
+            assert_eq!(*exec.cycles.lock().unwrap(), vec![(true, false), (false, true), (false, true)]);
+            // The later stages start from the stage before; their settings keep the full cycle's.
+            assert_eq!(*exec.guess_final_time.lock().unwrap(), vec![half, given, given], "{given:?}");
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -838,9 +838,14 @@ mod tests {
             two.options,
             vec![("mumps_pivot_order".to_string(), OptionValue::Int(3)), ("mumps_scaling".to_string(), OptionValue::Int(0))]
         );
-        // The 25-interval stage is the 3D coarse stage; the 10-interval one
-        // takes IPOPT's own mu oracle, history and acceptable level.
-        assert_eq!(two.coarse_stage(1).options, three.coarse_stage(0).options);
+        // The 25-interval stage is the 3D coarse stage but for IPOPT's own
+        // mu oracle; the 10-interval one also takes IPOPT's own history and
+        // acceptable level.
+        let oracle = |o: &[(String, OptionValue)]| o.iter().find(|(n, _)| n == "mu_oracle").map(|(_, v)| v.clone());
+        assert_eq!(oracle(&three.coarse_stage(0).options), Some(OptionValue::Str("probing".into())));
+        assert_eq!(oracle(&two.coarse_stage(1).options), Some(OptionValue::Str("quality-function".into())));
+        let others = |o: Vec<(String, OptionValue)>| o.into_iter().filter(|(n, _)| n != "mu_oracle").collect::<Vec<_>>();
+        assert_eq!(others(two.coarse_stage(1).options), others(three.coarse_stage(0).options));
         let first = two.coarse_stage(0).options;
         let get = |k: &str| first.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
         assert_eq!(get("mu_oracle"), Some(OptionValue::Str("quality-function".into())));

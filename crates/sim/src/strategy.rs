@@ -142,9 +142,18 @@ impl Strategy {
     ///
     /// The 10-interval stage from a guess from data or a solution takes
     /// IPOPT's own mu oracle, limited-memory history and acceptable level
-    /// (the 25-interval stage keeps the 3D coarse stage's): BCN_CP1 from its
-    /// IK then reaches 1697.204 instead of 1708.596, 0.36 % above the
-    /// quasi-random guess's 1691.104 (docs/benchmarks.md).
+    /// (the 25-interval stage keeps the 3D coarse stage's other options):
+    /// BCN_CP1 from its IK then reaches 1697.204 instead of 1708.596, 0.36 %
+    /// above the quasi-random guess's 1691.104 (docs/benchmarks.md).
+    ///
+    /// The 25-interval stage takes IPOPT's own mu oracle too (the quality
+    /// function; from a mirrored half cycle the 3D coarse stage's probing
+    /// oracle took mu to 1e-6 with the objective 6 % above its end, and the
+    /// stage crept on at steps of 1e-2 to 1e-4). Over ten
+    /// starts of the quasi-random guess (`scripts/bench/qr_draws.sh`, its
+    /// duration × 1 + ε), every optimum was the same or lower and every
+    /// 25-interval stage shorter; from BCN_CP1's IK 26 iterations instead
+    /// of 44, the same optimum (docs/benchmarks.md).
     pub fn two_d() -> Strategy {
         let mut three_d = Strategy::three_d();
         let ipopt_own = [
@@ -159,6 +168,9 @@ impl Strategy {
         for (k, values) in three_d.coarse_options.iter_mut() {
             if let Some((_, first)) = ipopt_own.iter().find(|(name, _)| name == k) {
                 values.insert(0, first.clone());
+            }
+            if k == "mu_oracle" {
+                values.truncate(1);
             }
         }
         Strategy {

@@ -12,16 +12,12 @@
 # BENCH_JOBS (default 1): solves run at once. With more than one the wall times are not
 # benchmarks (the table says so); the iterations and objectives are the same as alone.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-shared="$root/../shared"
-exe="$root/target/release/predgait"
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 out="${1:-$root/out/bench-qr-draws}"
 epsilons="${BENCH_EPSILONS:-0 1e-9 -1e-9 1e-6 -1e-6}"
 problems="${BENCH_PROBLEMS:-BCN_CP1 gait1018}"
 jobs="${BENCH_JOBS:-1}"
-export SCOTCH_PTHREAD_NUMBER=1
-[[ -x $exe ]] || { echo "build first: cargo build --release -p predgait" >&2; exit 2; }
-[[ -f $shared/models/cp/BCN_CP1_PredSim.osim ]] || { echo "SKIP: $shared not found" >&2; exit 0; }
+bench_inputs "$shared/models/cp/BCN_CP1_PredSim.osim"
 mkdir -p "$out"
 
 model_of() { case $1 in BCN_CP1) echo "$shared/models/cp/BCN_CP1_PredSim.osim" ;; gait1018) echo "$shared/models/predsim/gait1018.osim" ;; *) echo "unknown problem $1" >&2; exit 2 ;; esac; }
@@ -62,20 +58,17 @@ echo "| problem | ε | guess_final_time (s) | iterations per stage | wall (s) | 
 echo "|---|---:|---:|---|---:|---|---:|---:|"
 for p in $problems; do
   for e in $epsilons; do
-    python3 - "$out/${p}_$e" "$p" "$e" <<'EOF'
-import json, sys
+    PYTHONPATH="$root/scripts/bench" python3 - "$out/${p}_$e" "$p" "$e" <<'EOF'
+import sys
+from summary_row import iterations_per_stage, read
 d, problem, eps = sys.argv[1:]
 wall = float(open(f"{d}/wall.txt").read())
 tf = float(open(f"{d}/guess_final_time.txt").read())
-try:
-    s = json.load(open(f"{d}/summary.json"))
-except OSError:
+s = read(f"{d}/summary.json")
+if s is None:
     print(f"| {problem} | {eps} | {tf:.11g} | — | {wall:.1f} | no summary (see the log) | — | — |")
     sys.exit()
-stages = [st["iterations"] for st in s.get("mesh_continuation", [])]
-if not s["status"].endswith("not solved)"):
-    stages.append(s["iterations"])
-its = " + ".join(map(str, stages))
+its = iterations_per_stage(s)
 print(f"| {problem} | {eps} | {tf:.11g} | {its} | {wall:.1f} | {s['status']} | {s['objective']:.3f} | {s['gait_cycle_duration']:.3f} |")
 EOF
   done

@@ -12,15 +12,11 @@
 # Each IPOPT solve (each stage) has `ipopt.time_limit` = 600 s (BENCH_TIME_LIMIT), so a solve lost
 # in a poor basin shows as such in the table instead of holding the bench up.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-shared="$root/../shared"
-exe="$root/target/release/predgait"
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 out="${1:-$root/out/bench-strategy-2d}"
 limit="${BENCH_TIME_LIMIT:-600}"
 strategies=" ${BENCH_STRATEGIES:-predsim 2d-full 2d} "
-export SCOTCH_PTHREAD_NUMBER=1
-[[ -x $exe ]] || { echo "build first: cargo build --release -p predgait" >&2; exit 2; }
-[[ -f $shared/models/cp/BCN_CP1_PredSim.osim ]] || { echo "SKIP: $shared not found" >&2; exit 0; }
+bench_inputs "$shared/models/cp/BCN_CP1_PredSim.osim"
 mkdir -p "$out"
 bcn="$shared/models/cp/BCN_CP1_PredSim.osim"
 ik="$shared/data/cp/BCN_CP1/CP1_T0_10_IK_adjusted.mot"
@@ -44,19 +40,15 @@ run() { # label model speed guess guess-label strategy
   "$exe" simulate --model "$2" --config "$(config "$6")" --speed "$3" --guess "$4" --out "$dir" --quiet \
     >"$dir.log" 2>&1 || true
   t1=$(date +%s.%N)
-  python3 - "$dir/summary.json" "$1" "$5" "$6" "$t0" "$t1" <<'EOF'
-import json, sys
+  PYTHONPATH="$root/scripts/bench" python3 - "$dir/summary.json" "$1" "$5" "$6" "$t0" "$t1" <<'EOF'
+import sys
+from summary_row import iterations_per_stage, read
 path, label, guess, strategy, t0, t1 = sys.argv[1:]
-try:
-    s = json.load(open(path))
-except OSError:
+s = read(path)
+if s is None:
     print(f"| {label} | {guess} | {strategy} | — | {float(t1) - float(t0):.1f} | no summary (see the log) | — |")
     sys.exit()
-stages = [st["iterations"] for st in s.get("mesh_continuation", [])]
-# A guess ended on a coarse stage reports that stage's iterations, already in the list.
-if not s["status"].endswith("not solved)"):
-    stages.append(s["iterations"])
-its = " + ".join(map(str, stages))
+its = iterations_per_stage(s)
 print(f"| {label} | {guess} | {strategy} | {its} | {float(t1) - float(t0):.1f} | {s['status']} | {s['objective']:.3f} |")
 EOF
 }

@@ -156,21 +156,22 @@ impl Strategy {
     /// of 44, the same optimum (docs/benchmarks.md).
     pub fn two_d() -> Strategy {
         let mut three_d = Strategy::three_d();
-        let ipopt_own = [
+        // IPOPT's own values: on the 10-interval stage only (the 25-interval
+        // one keeps the 3D coarse stage's), and on both coarse stages.
+        let first_stage = [
             ("acceptable_compl_inf_tol", OptionValue::Num(1e-2)),
             ("acceptable_constr_viol_tol", OptionValue::Num(1e-2)),
             ("acceptable_iter", OptionValue::Int(15)),
             ("acceptable_obj_change_tol", OptionValue::Num(1e20)),
             ("acceptable_tol", OptionValue::Num(1e-6)),
             ("limited_memory_max_history", OptionValue::Int(6)),
-            ("mu_oracle", OptionValue::Str("quality-function".into())),
         ];
+        let every_stage = [("mu_oracle", OptionValue::Str("quality-function".into()))];
         for (k, values) in three_d.coarse_options.iter_mut() {
-            if let Some((_, first)) = ipopt_own.iter().find(|(name, _)| name == k) {
+            if let Some((_, v)) = every_stage.iter().find(|(name, _)| name == k) {
+                *values = vec![v.clone()];
+            } else if let Some((_, first)) = first_stage.iter().find(|(name, _)| name == k) {
                 values.insert(0, first.clone());
-            }
-            if k == "mu_oracle" {
-                values.truncate(1);
             }
         }
         Strategy {

@@ -128,22 +128,30 @@ fn jacobian_table(root: &Path) {
     println!("{table}");
 }
 
-/// `-- hessian [N]`: N exact Hessians of DHondt_et_al_2024_3seg's
-/// 100-interval half cycle (default path, unit multipliers at the
-/// quasi-random guess), each time printed: a target for a profiler
-/// (`RAYON_NUM_THREADS=1 perf record`).
-fn hessian_repeat(root: &Path, n: usize) {
-    let mp = root.join("../shared/models/predsim/DHondt_et_al_2024_3seg.osim");
+/// `-- hessian [N] [3d|2d] [default|k-sized]`: N exact Hessians of
+/// DHondt_et_al_2024_3seg's 100-interval half cycle (`2d`: BCN_CP1's
+/// 100-interval full cycle), unit multipliers at the quasi-random guess,
+/// each time printed, by the default path or (`k-sized`) with every block on
+/// hyper-duals of K inputs: a target for a profiler (`RAYON_NUM_THREADS=1
+/// perf record`) and the two ways' timings.
+fn hessian_repeat(root: &Path, n: usize, two_d: bool, k_sized: bool) {
+    let (model, half, speed) = if two_d {
+        ("../shared/models/cp/BCN_CP1_PredSim.osim", false, 1.124)
+    } else {
+        ("../shared/models/predsim/DHondt_et_al_2024_3seg.osim", true, 1.33)
+    };
+    let mp = root.join(model);
     if !mp.exists() {
         eprintln!("skip: {} absent", mp.display());
         return;
     }
     let m = predgait_model::load_model(&mp).unwrap();
-    let s = SimulationSettings { mesh_intervals: 100, half_cycle: true, speed: 1.33, ..Default::default() };
+    let s = SimulationSettings { mesh_intervals: 100, half_cycle: half, speed, ..Default::default() };
     let mut nlp = build_with_guess(m, &s, &Guess::QuasiRandom).unwrap();
     let x = nlp.guess.clone();
     let lambda = vec![1.0; nlp.n_constraints()];
     nlp.enable_exact_hessian_with(true).unwrap();
+    nlp.use_small_hyper_duals(!k_sized);
     let mut hv = vec![0.0; nlp.hessian_structure().unwrap().len()];
     for _ in 0..n {
         let t = std::time::Instant::now();
@@ -160,7 +168,9 @@ fn main() {
     }
     if args.first().map(|a| a == "hessian").unwrap_or(false) {
         let n = args.get(1).map(|v| v.parse().unwrap()).unwrap_or(5);
-        hessian_repeat(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."), n);
+        let two_d = args.get(2).is_some_and(|a| a == "2d");
+        let k_sized = args.get(3).is_some_and(|a| a == "k-sized");
+        hessian_repeat(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."), n, two_d, k_sized);
         return;
     }
     let three_d = args.first().map(|a| a == "3d").unwrap_or(false);

@@ -121,6 +121,17 @@ fn check(path: &std::path::Path, settings: SimulationSettings) {
             default.iter().map(|(rc, a)| (a - other.get(rc).copied().unwrap_or(f64::NAN)).abs() / (1.0 + a.abs())).fold(0.0, f64::max);
         assert!(differ < 1e-12, "{way}: differs from the default by {differ:e}");
     }
+    // Hyper-duals of the smaller size on the blocks that fit them (default)
+    // give the values of the larger ones to the bit: each part is computed
+    // from the same parts of the operands.
+    nlp.use_small_hyper_duals(false);
+    assert_eq!(nlp.hessian_structure().unwrap(), hs, "the same pattern");
+    let mut larger = vec![0.0; hs.len()];
+    nlp.hessian_values(&x, sigma, &lambda, &mut larger);
+    nlp.use_small_hyper_duals(true);
+    if let Some(k) = hv.iter().zip(&larger).position(|(a, b)| a.to_bits() != b.to_bits()) {
+        panic!("entry {k} {:?}: {:e} on the smaller hyper-duals, {:e} on the larger", hs[k], hv[k], larger[k]);
+    }
     let to_dense = |hs: &[(usize, usize)], hv: &[f64]| {
         let mut dense = vec![vec![0.0; n]; n];
         for (&(r, c), v) in hs.iter().zip(hv) {

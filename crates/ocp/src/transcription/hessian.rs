@@ -37,6 +37,15 @@ const MAX_MUSCLE_PASS: usize = 16;
 /// `HyperDual<12, 8>`: for the pelvis of the 3D models one pass with each
 /// other chunk instead of two.
 const MAX_SKELETON_CHUNK: usize = 12;
+/// The smaller hyper-dual size the blocks of few inputs take (the 2D
+/// models' chunks: the pelvis's or a leg's 3 coordinates, q and q̇ of
+/// each; a muscle spanning one coordinate): every operation of a
+/// hyper-dual number costs as many of its parts as it holds, used or not,
+/// and is copied whole. Each part is computed from the same parts of the
+/// operands, so the values are those of the larger type to the bit.
+const SMALL: usize = 6;
+type Hs = HyperDual<SMALL>;
+type Ss = SymHyperDual<SMALL, { SMALL * (SMALL + 1) / 2 }>;
 
 /// One hyper-dual pass: the part it evaluates and the two input chunks
 /// seeded (ε₁ on `a`, ε₂ on `b`; `a == b` on diagonal blocks).
@@ -102,10 +111,14 @@ struct HessianWays {
     /// muscle's whole block in one such pass when it has at most
     /// [`MAX_MUSCLE_PASS`] inputs (with `direct_muscles`, not `num_dual`).
     symmetric: bool,
+    /// Blocks of at most [`SMALL`] inputs on hyper-duals of that size
+    /// (not with `num_dual`).
+    small: bool,
 }
 
 impl HessianWays {
-    const DEFAULT: HessianWays = HessianWays { skeleton_by_subtree: true, direct_muscles: true, num_dual: false, symmetric: true };
+    const DEFAULT: HessianWays =
+        HessianWays { skeleton_by_subtree: true, direct_muscles: true, num_dual: false, symmetric: true, small: true };
 
     /// Diagonal blocks by [`SymHyperDual`].
     fn symmetric(&self) -> bool {
@@ -155,6 +168,13 @@ impl GaitNlp {
     /// in chunks of K (`false`, the baseline).
     pub fn use_symmetric_diagonal_blocks(&mut self, on: bool) {
         self.rebuild_hessian(|w| w.symmetric = on);
+    }
+
+    /// Evaluate the blocks of at most [`SMALL`] inputs on hyper-duals of
+    /// that size (`true`, the default) or of K (`false`, the baseline; the
+    /// same values to the bit).
+    pub fn use_small_hyper_duals(&mut self, on: bool) {
+        self.rebuild_hessian(|w| w.small = on);
     }
 
     /// Rebuild an enabled Hessian pattern with its ways changed by `f`.
@@ -424,6 +444,7 @@ impl PointContext<'_> {
             .map_init(
                 || {
                     (
+                        (SkeletonBuffers::<Hs>::default(), SkeletonBuffers::<Ss>::default()),
                         SkeletonBuffers::<H>::default(),
                         SkeletonBuffers::<D>::default(),
                         SkeletonBuffers::<HyperDual<MAX_SKELETON_CHUNK, K>>::default(),
@@ -435,11 +456,12 @@ impl PointContext<'_> {
                         vec![Dual64::from(0.0); l.n_inputs()],
                     )
                 },
-                |(b8, s8, b12_8, s12, b12, wsd, outd, xd), (c, inp)| {
+                |((b6, s6), b8, s8, b12_8, s12, b12, wsd, outd, xd), (c, inp)| {
                     let lam = &lambda[rows[c]..rows[c] + nc];
                     let cf = obj_factor * b_weights[c % 3] * scale;
                     let mut values = Vec::new();
                     let symmetric = hp.ways.symmetric();
+                    let small = hp.ways.small && !hp.ways.num_dual;
                     let point = PointArgs { dynamics, c, inp, lam, cf, k_met, p_met, c_tp };
                     for b in &hp.blocks {
                         let v = &mut values;
@@ -448,6 +470,7 @@ impl PointContext<'_> {
                                 let mb = MuscleBlock { dynamics, m: *m, inp, a: a_local, b: b_local, lam, c_met: cf * k_met, p_met };
                                 match (symmetric && b.diagonal, a_local.len()) {
                                     (false, _) => push_block(b, &mb.phi::<H>(), v),
+                                    (true, ..=SMALL) if small => push_block(b, &mb.phi::<Ss>(), v),
                                     (true, ..=8) => push_block(b, &mb.phi::<Sd>(), v),
                                     (true, ..=12) => push_block(b, &mb.phi::<SymHyperDual<12, 78>>(), v),
                                     (true, _) => push_block(
@@ -459,7 +482,9 @@ impl PointContext<'_> {
                             }
                             // The skeleton's blocks on the smallest type that holds their chunks.
                             _ => match (symmetric && b.diagonal, b.a.len(), b.b.len()) {
+                                (true, ..=SMALL, _) if small => push_block(b, &s6.phi(&point, b), v),
                                 (true, ..=K, _) => push_block(b, &s8.phi(&point, b), v),
+                                (false, ..=SMALL, ..=SMALL) if small => push_block(b, &b6.phi(&point, b), v),
                                 (true, ..) => push_block(b, &s12.phi(&point, b), v),
                                 (false, ..=K, ..=K) => push_block(b, &b8.phi(&point, b), v),
                                 (false, ..=MAX_SKELETON_CHUNK, ..=K) => push_block(b, &b12_8.phi(&point, b), v),

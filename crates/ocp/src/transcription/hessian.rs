@@ -125,6 +125,11 @@ impl HessianWays {
         self.symmetric && !self.num_dual
     }
 
+    /// Blocks of at most [`SMALL`] inputs on hyper-duals of that size.
+    fn small(&self) -> bool {
+        self.small && !self.num_dual
+    }
+
     /// A muscle's inputs (positions 0..n) in the chunks its passes seed.
     fn muscle_chunks(&self, n: usize) -> Vec<Vec<usize>> {
         let positions: Vec<usize> = (0..n).collect();
@@ -461,7 +466,7 @@ impl PointContext<'_> {
                     let cf = obj_factor * b_weights[c % 3] * scale;
                     let mut values = Vec::new();
                     let symmetric = hp.ways.symmetric();
-                    let small = hp.ways.small && !hp.ways.num_dual;
+                    let small = hp.ways.small();
                     let point = PointArgs { dynamics, c, inp, lam, cf, k_met, p_met, c_tp };
                     for b in &hp.blocks {
                         let v = &mut values;
@@ -483,8 +488,8 @@ impl PointContext<'_> {
                             // The skeleton's blocks on the smallest type that holds their chunks.
                             _ => match (symmetric && b.diagonal, b.a.len(), b.b.len()) {
                                 (true, ..=SMALL, _) if small => push_block(b, &s6.phi(&point, b), v),
-                                (true, ..=K, _) => push_block(b, &s8.phi(&point, b), v),
                                 (false, ..=SMALL, ..=SMALL) if small => push_block(b, &b6.phi(&point, b), v),
+                                (true, ..=K, _) => push_block(b, &s8.phi(&point, b), v),
                                 (true, ..) => push_block(b, &s12.phi(&point, b), v),
                                 (false, ..=K, ..=K) => push_block(b, &b8.phi(&point, b), v),
                                 (false, ..=MAX_SKELETON_CHUNK, ..=K) => push_block(b, &b12_8.phi(&point, b), v),

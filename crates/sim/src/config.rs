@@ -823,7 +823,7 @@ mod tests {
     }
 
     #[test]
-    fn the_2d_strategy_is_the_3d_one_with_an_exact_25_interval_stage_and_ipopts_fine_stage() {
+    fn the_2d_strategy_is_the_3d_one_with_an_exact_25_interval_stage_and_a_lighter_fine_regularization() {
         let (_, two) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
         let (_, three) = resolve_text("[ipopt]\nstrategy = \"3d\"\n").unwrap();
         assert_eq!(two.mesh_continuation, vec![10, 25]);
@@ -831,13 +831,20 @@ mod tests {
         assert_eq!(two.coarse_tol, None);
         assert_eq!((two.coarse_stage(0).exact_hessian, two.coarse_stage(1).exact_hessian), (false, true));
         assert_eq!((two.coarse_stage(1).tol, two.fine_stage().tol), (1e-4, 1e-4));
-        // The fine stage: IPOPT's own globalization and regularization; the
+        // The fine stage: IPOPT's own globalization, a fixed constraint
+        // regularization of 1e-7 with MUMPS's pivot threshold 1e-8; the
         // coarse stages are the 3D strategy's (they set every fine option
-        // but MUMPS's scaling themselves).
-        assert_eq!(
-            two.options,
-            vec![("mumps_pivot_order".to_string(), OptionValue::Int(3)), ("mumps_scaling".to_string(), OptionValue::Int(0))]
-        );
+        // but MUMPS's scaling themselves, and keep MUMPS's threshold).
+        let fine = |k: &str| two.options.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+        assert_eq!(fine("adaptive_mu_globalization"), None);
+        assert_eq!(fine("perturb_always_cd"), Some(OptionValue::Str("yes".into())));
+        assert_eq!(fine("jacobian_regularization_value"), Some(OptionValue::Num(1e-7)));
+        assert_eq!(fine("mumps_pivtol"), Some(OptionValue::Num(1e-8)));
+        for stage in 0..2 {
+            let o = two.coarse_stage(stage).options;
+            assert_eq!(o.iter().find(|(n, _)| n == "mumps_pivtol").map(|(_, v)| v.clone()), Some(OptionValue::Num(1e-6)));
+            assert_eq!(o.iter().find(|(n, _)| n == "perturb_always_cd").map(|(_, v)| v.clone()), Some(OptionValue::Str("no".into())));
+        }
         // The 25-interval stage is the 3D coarse stage but for IPOPT's own
         // mu oracle; the 10-interval one also takes IPOPT's own history and
         // acceptable level.
@@ -845,6 +852,7 @@ mod tests {
         assert_eq!(oracle(&three.coarse_stage(0).options), Some(OptionValue::Str("probing".into())));
         assert_eq!(oracle(&two.coarse_stage(1).options), Some(OptionValue::Str("quality-function".into())));
         let others = |o: Vec<(String, OptionValue)>| o.into_iter().filter(|(n, _)| n != "mu_oracle").collect::<Vec<_>>();
+        let others = |o: Vec<(String, OptionValue)>| others(o).into_iter().filter(|(n, _)| n != "mumps_pivtol").collect::<Vec<_>>();
         assert_eq!(others(two.coarse_stage(1).options), others(three.coarse_stage(0).options));
         let first = two.coarse_stage(0).options;
         let get = |k: &str| first.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());

@@ -24,6 +24,24 @@ fn ordering() -> (String, OptionValue) {
     (ORDERING.0.into(), OptionValue::Int(ORDERING.1))
 }
 
+/// The 2D fine stage's constraint regularization δ_c (IPOPT's
+/// `jacobian_regularization_value`, added as −δ_c·I to the KKT matrix's
+/// constraint block in every iteration, `perturb_always_cd`) and MUMPS's
+/// pivot threshold (`mumps_pivtol`). SCOTCH's ordering, blind to values,
+/// puts constraint rows into fronts where their zero diagonal can be neither
+/// a 1 × 1 pivot nor part of a 2 × 2 one, and MUMPS delays them to the
+/// parent front: BCN_CP1's 100-interval stage from its IK delayed 17,000
+/// pivots per factorization and did 6.5e8 flops where the analysis
+/// estimated 3.6e8. With −δ_c on that diagonal and the threshold δ_c / 10,
+/// a constraint row whose largest entry in its front is at most 10 pivots on
+/// its own diagonal:
+/// 700 delayed pivots, 3.7e8 flops. The step solves the KKT system with
+/// δ_c·Δλ in the constraints' rows; IPOPT's optimality test is the
+/// unperturbed one. The 3D fine stage's 1e-5 (threshold IPOPT's 1e-6) slowed
+/// the 2D fine stage near its optimum (BCN_CP1's W from GEN's solution: 200
+/// iterations instead of 48); 1e-7 took 45 (docs/benchmarks.md).
+pub const FINE_2D_REGULARIZATION: (f64, f64) = (1e-7, 1e-8);
+
 /// A strategy: the settings it changes from [`SolveSettings::default`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Strategy {
@@ -133,12 +151,15 @@ impl Strategy {
     /// instead of 41); docs/benchmarks.md.
     ///
     /// The fine stage keeps IPOPT's own filter globalization of the adaptive
-    /// mu and its own regularization (only MUMPS's scaling is off): with the
-    /// 3D fine stage's KKT-error test and fixed −δ_c·I the 100 intervals
-    /// cycled without converging from a solution of a neighbouring model
-    /// (BCN_CP1's W from GEN's optimum: objective ~1330 ↔ ~1010 for 1680
-    /// iterations), and the 50 half-cycle intervals of Moco's 2D model ran
-    /// 723 iterations unconverged where IPOPT's own settings converge in 72.
+    /// mu (no MUMPS scaling): with the 3D fine stage's KKT-error test and
+    /// fixed −δ_c·I the 100 intervals cycled without converging from a
+    /// solution of a neighbouring model (BCN_CP1's W from GEN's optimum:
+    /// objective ~1330 ↔ ~1010 for 1680 iterations), and the 50 half-cycle
+    /// intervals of Moco's 2D model ran 723 iterations unconverged where
+    /// IPOPT's own settings converge in 72. Its KKT systems carry a fixed
+    /// constraint regularization too ([`FINE_2D_REGULARIZATION`]), a
+    /// hundredth of the 3D one's, with MUMPS's pivot threshold a tenth of
+    /// it.
     ///
     /// The 10-interval stage from a guess from data or a solution takes
     /// IPOPT's own mu oracle, limited-memory history and acceptable level
@@ -174,12 +195,24 @@ impl Strategy {
                 values.insert(0, first.clone());
             }
         }
+        // The coarse stages keep MUMPS's own pivot threshold.
+        let mut coarse_options = three_d.coarse_options.clone();
+        let at = coarse_options.iter().position(|(k, _)| k.as_str() > "mumps_pivtol").unwrap_or(coarse_options.len());
+        coarse_options.insert(at, ("mumps_pivtol".into(), vec![OptionValue::Num(1e-6)]));
         Strategy {
             name: StrategyName::TwoD,
             mesh_continuation: vec![10, 25],
             quasi_random_half_cycle: true,
             coarse_exact_hessian: vec![false, true],
-            options: vec![ordering(), ("mumps_scaling".into(), OptionValue::Int(0))],
+            options: vec![
+                ("jacobian_regularization_exponent".into(), OptionValue::Num(0.0)),
+                ("jacobian_regularization_value".into(), OptionValue::Num(FINE_2D_REGULARIZATION.0)),
+                ordering(),
+                ("mumps_pivtol".into(), OptionValue::Num(FINE_2D_REGULARIZATION.1)),
+                ("mumps_scaling".into(), OptionValue::Int(0)),
+                ("perturb_always_cd".into(), OptionValue::Str("yes".into())),
+            ],
+            coarse_options,
             ..three_d
         }
     }

@@ -2,6 +2,7 @@
 //! ([`SimulationSettings`]) and the solve's ([`SolveSettings`]), every range
 //! checked; and back, for the `settings.toml` that repeats a run.
 
+use crate::personalization::PersonalizationChoice;
 use crate::solve_settings::SolveSettings;
 use crate::strategy::Strategy;
 use predgait_formats::sim_config::{
@@ -660,13 +661,22 @@ fn toml_value(v: &OptionValue) -> toml::Value {
     }
 }
 
-/// settings.toml: the resolved settings with the model, the guess and the
-/// personalized parameters (applied again by --personalization) as comments.
-pub fn settings_toml(s: &SimulationSettings, ip: &SolveSettings, model: &Path, guess: &str) -> String {
-    let mut out = format!(
-        "# predgait simulate settings (repeat with --config this file)\n# model = \"{}\"\n# guess = \"{guess}\"\n",
-        model.display()
-    );
+/// settings.toml: the resolved settings with the model, the guess, the
+/// personalization they came from and its parameters as comments. The
+/// personalized parameters are not settings: a run repeats only with the
+/// same `--personalization` and `--variant`, which the first comment names.
+pub fn settings_toml(
+    s: &SimulationSettings,
+    ip: &SolveSettings,
+    model: &Path,
+    guess: &str,
+    personalization: Option<&PersonalizationChoice>,
+) -> String {
+    let repeat = match personalization {
+        Some(p) => format!("repeat with --config this file --personalization \"{}\" --variant {}", p.file.display(), p.variant),
+        None => "repeat with --config this file".to_string(),
+    };
+    let mut out = format!("# predgait simulate settings ({repeat})\n# model = \"{}\"\n# guess = \"{guess}\"\n", model.display());
     for o in &s.muscle_overrides {
         let f = |name: &str, v: Option<f64>| v.map(|v| format!(" {name} = {v}")).unwrap_or_default();
         out += &format!(
@@ -688,6 +698,22 @@ pub fn settings_toml(s: &SimulationSettings, ip: &SolveSettings, model: &Path, g
 mod tests {
     use super::*;
 
+    /// A personalized run's settings name the personalization that repeats it:
+    /// its parameters are comments, not settings.
+    #[test]
+    fn a_personalized_runs_settings_name_its_personalization() {
+        let (s, ip) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
+        let choice = PersonalizationChoice { file: "out/personalized/BCN_CP1/personalization.json".into(), variant: "W".into() };
+        let text = settings_toml(&s, &ip, Path::new("W.osim"), "quasi-random", Some(&choice));
+        assert!(text.starts_with(
+            "# predgait simulate settings (repeat with --config this file --personalization \"out/personalized/BCN_CP1/personalization.json\" --variant W)\n"
+        ));
+        let plain = settings_toml(&s, &ip, Path::new("W.osim"), "quasi-random", None);
+        assert!(plain.starts_with("# predgait simulate settings (repeat with --config this file)\n"));
+        // The header's first line is all that differs.
+        assert_eq!(text.split_once('\n').unwrap().1, plain.split_once('\n').unwrap().1);
+    }
+
     fn examples() -> Vec<std::path::PathBuf> {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
         let mut files: Vec<_> =
@@ -707,11 +733,11 @@ mod tests {
         let model = Path::new("model.osim");
         for file in &files {
             let (s, ip) = read_config(file).unwrap_or_else(|e| panic!("{e}"));
-            let written = settings_toml(&s, &ip, model, "quasi-random");
+            let written = settings_toml(&s, &ip, model, "quasi-random", None);
             let again = dir.join(file.file_name().unwrap());
             std::fs::write(&again, &written).unwrap();
             let (s2, ip2) = read_config(&again).unwrap_or_else(|e| panic!("{} written back: {e}", file.display()));
-            assert_eq!(settings_toml(&s2, &ip2, model, "quasi-random"), written, "{}", file.display());
+            assert_eq!(settings_toml(&s2, &ip2, model, "quasi-random", None), written, "{}", file.display());
             assert_eq!(ip2, ip, "{}", file.display());
         }
         std::fs::remove_dir_all(&dir).unwrap();
@@ -765,7 +791,7 @@ mod tests {
         assert_eq!(plain.stall, crate::solve_settings::STALL);
         let (s, ip) = resolve_text("[ipopt]\nstall_factor = 20.0\nstall_min_seconds = 30\nstall_startup_seconds = 90.5\n").unwrap();
         assert_eq!(ip.stall, crate::solve_settings::StallRule { factor: 20.0, min_seconds: 30.0, startup_seconds: 90.5 });
-        let text = settings_toml(&s, &ip, Path::new("m.osim"), "quasi-random");
+        let text = settings_toml(&s, &ip, Path::new("m.osim"), "quasi-random", None);
         assert!(text.contains("stall_factor = 20.0"), "{text}");
         assert_eq!(resolve_text(&text).unwrap().1, ip);
         let e = resolve_text("[ipopt]\nstall_factor = -2.0\n").unwrap_err().to_string();
@@ -870,7 +896,7 @@ mod tests {
         assert_eq!((half.exact_hessian, half.options), (false, vec![]));
         // The written settings repeat it.
         let (s, _) = resolve_text("[ipopt]\nstrategy = \"2d\"\n").unwrap();
-        let text = settings_toml(&s, &two, Path::new("m.osim"), "quasi-random");
+        let text = settings_toml(&s, &two, Path::new("m.osim"), "quasi-random", None);
         let (_, again) = resolve_text(&text).unwrap();
         assert_eq!(again, two);
     }

@@ -89,7 +89,8 @@ impl ChildProcess {
     fn run(&self, job: &Job, out: &Path, supervised: bool, label: &str, progress: &dyn Progress) -> Result<Ran, SimError> {
         std::fs::create_dir_all(out).map_err(|e| SimError::io(out, e))?;
         let config = out.join("settings.toml");
-        std::fs::write(&config, settings_toml(job.settings, job.solve, job.model, job.guess)).map_err(|e| SimError::io(&config, e))?;
+        std::fs::write(&config, settings_toml(job.settings, job.solve, job.model, job.guess, job.personalization))
+            .map_err(|e| SimError::io(&config, e))?;
         let mut cmd = Command::new(&self.exe);
         cmd.arg("simulate").arg("--model").arg(job.model).arg("--config").arg(&config).arg("--guess").arg(job.guess).arg("--out").arg(out);
         if let Some(p) = job.personalization {

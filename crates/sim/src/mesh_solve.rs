@@ -72,7 +72,8 @@ pub fn solve_on_mesh(job: &Job, guess: &Guess, progress: &dyn Progress) -> Resul
     let model = predgait_model::load_model(job.model).map_err(SimError::Problem)?;
     let mass = model.mass();
     let settings_file = out.join("settings.toml");
-    std::fs::write(&settings_file, settings_toml(s, ip, job.model, job.guess)).map_err(|e| SimError::io(&settings_file, e))?;
+    std::fs::write(&settings_file, settings_toml(s, ip, job.model, job.guess, job.personalization))
+        .map_err(|e| SimError::io(&settings_file, e))?;
     let t0 = Instant::now();
     let cache = job.surrogate_cache.map(SurrogateCache::new);
     let (mut nlp, origin) = build_with_guess_cached(model, s, guess, cache.as_ref()).map_err(SimError::Problem)?;

@@ -287,7 +287,7 @@ fn solve_read_guess(job: &Job, guess: &Guess, exec: &dyn Executor, progress: &dy
 fn write_run(job: &Job, mut summary: Summary) -> Result<Summary, SimError> {
     summary.guess = job.guess.to_string();
     let settings = job.out.join("settings.toml");
-    std::fs::write(&settings, crate::config::settings_toml(job.settings, job.solve, job.model, job.guess))
+    std::fs::write(&settings, crate::config::settings_toml(job.settings, job.solve, job.model, job.guess, job.personalization))
         .map_err(|e| SimError::io(&settings, e))?;
     let file = job.out.join("summary.json");
     summary.write(&file).map_err(|e| SimError::io(&file, e))?;

@@ -27,19 +27,23 @@ fn ordering() -> (String, OptionValue) {
 /// The 2D fine stage's constraint regularization δ_c (IPOPT's
 /// `jacobian_regularization_value`, added as −δ_c·I to the KKT matrix's
 /// constraint block in every iteration, `perturb_always_cd`) and MUMPS's
-/// pivot threshold (`mumps_pivtol`). SCOTCH's ordering, blind to values,
-/// puts constraint rows into fronts where their zero diagonal can be neither
-/// a 1 × 1 pivot nor part of a 2 × 2 one, and MUMPS delays them to the
-/// parent front: BCN_CP1's 100-interval stage from its IK delayed 17,000
-/// pivots per factorization and did 6.5e8 flops where the analysis
-/// estimated 3.6e8. With −δ_c on that diagonal and the threshold δ_c / 10,
-/// a constraint row whose largest entry in its front is at most 10 pivots on
-/// its own diagonal:
-/// 700 delayed pivots, 3.7e8 flops. The step solves the KKT system with
-/// δ_c·Δλ in the constraints' rows; IPOPT's optimality test is the
-/// unperturbed one. The 3D fine stage's 1e-5 (threshold IPOPT's 1e-6) slowed
-/// the 2D fine stage near its optimum (BCN_CP1's W from GEN's solution: 200
-/// iterations instead of 48); 1e-7 took 45 (docs/benchmarks.md).
+/// pivot threshold (`mumps_pivtol`).
+///
+/// SCOTCH's ordering, blind to values, puts constraint rows into fronts
+/// where their zero diagonal can be neither a 1 × 1 pivot nor part of a
+/// 2 × 2 one, and MUMPS delays them to the parent front: BCN_CP1's
+/// 100-interval stage from its IK delayed 17,000 pivots per factorization
+/// and did 6.5e8 flops where the analysis estimated 3.6e8. With −δ_c on that
+/// diagonal and the threshold δ_c / 10, a constraint row whose largest entry
+/// in its front is at most 10 pivots on its own diagonal: 700 delayed
+/// pivots, 3.7e8 flops. The step solves the KKT system with δ_c·Δλ in the
+/// constraints' rows; IPOPT's optimality test is the unperturbed one.
+///
+/// The 3D fine stage's 1e-5 (with IPOPT's threshold 1e-6) slowed the 2D
+/// fine stage near its optimum (BCN_CP1's W from GEN's solution: 200
+/// iterations instead of 48; 1e-7 took 45). On the 25-interval stage the
+/// same regularization led BCN_CP1's IK to another optimum (+0.44 %), so
+/// the coarse stages keep IPOPT's (docs/benchmarks.md).
 pub const FINE_2D_REGULARIZATION: (f64, f64) = (1e-7, 1e-8);
 
 /// A strategy: the settings it changes from [`SolveSettings::default`].

@@ -861,37 +861,33 @@ mod tests {
         // regularization of 1e-7 with MUMPS's pivot threshold 1e-8; the
         // coarse stages are the 3D strategy's (they set every fine option
         // but MUMPS's scaling themselves, and keep MUMPS's threshold).
-        let fine = |k: &str| two.options.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
-        assert_eq!(fine("adaptive_mu_globalization"), None);
-        assert_eq!(fine("perturb_always_cd"), Some(OptionValue::Str("yes".into())));
-        assert_eq!(fine("jacobian_regularization_value"), Some(OptionValue::Num(1e-7)));
-        assert_eq!(fine("mumps_pivtol"), Some(OptionValue::Num(1e-8)));
+        let option = |o: &[(String, OptionValue)], k: &str| o.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+        assert_eq!(option(&two.options, "adaptive_mu_globalization"), None);
+        assert_eq!(option(&two.options, "perturb_always_cd"), Some(OptionValue::Str("yes".into())));
+        assert_eq!(option(&two.options, "jacobian_regularization_value"), Some(OptionValue::Num(1e-7)));
+        assert_eq!(option(&two.options, "mumps_pivtol"), Some(OptionValue::Num(1e-8)));
         for stage in 0..2 {
             let o = two.coarse_stage(stage).options;
-            assert_eq!(o.iter().find(|(n, _)| n == "mumps_pivtol").map(|(_, v)| v.clone()), Some(OptionValue::Num(1e-6)));
-            assert_eq!(o.iter().find(|(n, _)| n == "perturb_always_cd").map(|(_, v)| v.clone()), Some(OptionValue::Str("no".into())));
+            assert_eq!(option(&o, "mumps_pivtol"), Some(OptionValue::Num(1e-6)));
+            assert_eq!(option(&o, "perturb_always_cd"), Some(OptionValue::Str("no".into())));
         }
         // The 25-interval stage is the 3D coarse stage but for IPOPT's own
         // mu oracle; the 10-interval one also takes IPOPT's own history and
         // acceptable level.
-        let oracle = |o: &[(String, OptionValue)]| o.iter().find(|(n, _)| n == "mu_oracle").map(|(_, v)| v.clone());
-        assert_eq!(oracle(&three.coarse_stage(0).options), Some(OptionValue::Str("probing".into())));
-        assert_eq!(oracle(&two.coarse_stage(1).options), Some(OptionValue::Str("quality-function".into())));
-        let others = |o: Vec<(String, OptionValue)>| o.into_iter().filter(|(n, _)| n != "mu_oracle").collect::<Vec<_>>();
-        let others = |o: Vec<(String, OptionValue)>| others(o).into_iter().filter(|(n, _)| n != "mumps_pivtol").collect::<Vec<_>>();
+        assert_eq!(option(&three.coarse_stage(0).options, "mu_oracle"), Some(OptionValue::Str("probing".into())));
+        assert_eq!(option(&two.coarse_stage(1).options, "mu_oracle"), Some(OptionValue::Str("quality-function".into())));
+        let others =
+            |o: Vec<(String, OptionValue)>| o.into_iter().filter(|(n, _)| n != "mu_oracle" && n != "mumps_pivtol").collect::<Vec<_>>();
         assert_eq!(others(two.coarse_stage(1).options), others(three.coarse_stage(0).options));
         let first = two.coarse_stage(0).options;
-        let get = |k: &str| first.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
+        let get = |k: &str| option(&first, k);
         assert_eq!(get("mu_oracle"), Some(OptionValue::Str("quality-function".into())));
         assert_eq!(get("limited_memory_max_history"), Some(OptionValue::Int(6)));
         assert_eq!(get("jacobian_regularization_value"), Some(OptionValue::Num(1e-8)));
         // Every stage orders by SCOTCH but the quasi-random guess's half
         // cycle, which keeps IPOPT's and MUMPS's defaults.
         assert_eq!(get("mumps_pivot_order"), Some(OptionValue::Int(3)));
-        assert_eq!(
-            two.coarse_stage(1).options.iter().find(|(n, _)| n == "mumps_pivot_order").map(|(_, v)| v.clone()),
-            Some(OptionValue::Int(3))
-        );
+        assert_eq!(option(&two.coarse_stage(1).options, "mumps_pivot_order"), Some(OptionValue::Int(3)));
         let half = two.half_cycle_stage();
         assert_eq!((half.exact_hessian, half.options), (false, vec![]));
         // The written settings repeat it.

@@ -199,10 +199,11 @@ impl Strategy {
                 values.insert(0, first.clone());
             }
         }
-        // The coarse stages keep MUMPS's own pivot threshold.
-        let mut coarse_options = three_d.coarse_options.clone();
-        let at = coarse_options.iter().position(|(k, _)| k.as_str() > "mumps_pivtol").unwrap_or(coarse_options.len());
-        coarse_options.insert(at, ("mumps_pivtol".into(), vec![OptionValue::Num(1e-6)]));
+        // The coarse stages keep IPOPT's default pivot threshold for MUMPS
+        // (in name order, as the other options).
+        let coarse = &mut three_d.coarse_options;
+        let at = coarse.iter().position(|(k, _)| k.as_str() > "mumps_pivtol").unwrap_or(coarse.len());
+        coarse.insert(at, ("mumps_pivtol".into(), vec![OptionValue::Num(1e-6)]));
         Strategy {
             name: StrategyName::TwoD,
             mesh_continuation: vec![10, 25],
@@ -216,7 +217,6 @@ impl Strategy {
                 ("mumps_scaling".into(), OptionValue::Int(0)),
                 ("perturb_always_cd".into(), OptionValue::Str("yes".into())),
             ],
-            coarse_options,
             ..three_d
         }
     }
